@@ -1,0 +1,53 @@
+"""Shared CLI plumbing: one-line errors with exit code 2, JSON output, stderr console."""
+from __future__ import annotations
+
+import functools
+import json
+import math
+import sys
+
+import typer
+from rich.console import Console
+
+err_console = Console(stderr=True)
+
+
+class UserError(Exception):
+    """A bad input that the CLI reports as one line (exit code 2)."""
+
+
+def fail(message: str) -> None:
+    """Print ``error: message`` on stderr and exit with code 2."""
+    err_console.print(f"error: {message}", markup=False, highlight=False)
+    raise typer.Exit(code=2)
+
+
+def guarded(func):
+    """Turn the library's input errors into one-line messages and exit code 2."""
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        try:
+            return func(*args, **kwargs)
+        except typer.Exit:
+            raise
+        except (UserError, ValueError, OSError, KeyError) as exc:
+            msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            fail(msg)
+    return wrapper
+
+
+def _clean(obj):
+    if isinstance(obj, float):
+        return None if math.isnan(obj) or math.isinf(obj) else obj
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if hasattr(obj, "item"):
+        return _clean(obj.item())
+    return obj
+
+
+def print_json(obj) -> None:
+    """Results on stdout as JSON (NaN becomes null)."""
+    sys.stdout.write(json.dumps(_clean(obj), indent=2) + "\n")

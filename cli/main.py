@@ -1,0 +1,47 @@
+"""pantotaichi command line (Typer). Thin: parse, call the library, print."""
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+
+import typer  # noqa: E402
+
+from .common import guarded, print_json  # noqa: E402
+
+app = typer.Typer(no_args_is_help=True, add_completion=False,
+                  help="Dual-strip pantograph – rigid overhead contact line simulator.")
+
+
+@app.command()
+@guarded
+def validate(
+    engine: str = typer.Option("reference", help="reference | numpy | taichi"),
+    start: str = typer.Option("raise", help="raise (paper protocol) | static"),
+    json_out: bool = typer.Option(False, "--json", help="print a JSON object"),
+):
+    """80 km/h baseline vs the Guangzhou Metro line test and the paper (Table 1)."""
+    from pantotaichi.studies.validation import run_validation
+    from .tables import print_validation
+    table, result = run_validation(engine=engine, start=start)
+    if json_out:
+        print_json(table)
+    else:
+        print_validation(table, result.meta)
+
+
+@app.command()
+@guarded
+def info(json_out: bool = typer.Option(False, "--json", help="print a JSON object")):
+    """Version, available engines and backends, machine."""
+    from pantotaichi.sysinfo import system_info
+    data = system_info()
+    if json_out:
+        print_json(data)
+    else:
+        for k, v in data.items():
+            typer.echo(f"{k}: {v}")
+
+
+def main():  # pragma: no cover
+    app()

@@ -1,0 +1,57 @@
+"""Pieces shared by the ensemble engines: step plan, divergence flags, result assembly."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..result import Result, diverged_result
+
+CHANNELS = ("strip_force", "pitch", "strip_height", "contact_position", "friction")
+
+
+@dataclass(frozen=True)
+class StepPlan:
+    """Fixed-step schedule: n_steps of dt from t_start; a sample every ``rec_every`` steps."""
+
+    t_start: float
+    dt: float
+    n_steps: int
+    rec_every: int
+    n_samples: int
+
+    def time(self, step: int) -> float:
+        return self.t_start + step * self.dt
+
+
+def step_plan(timeline, dt: float) -> StepPlan:
+    """Check that dt divides the output interval and the run length; build the plan."""
+    if not dt > 0:
+        raise ValueError(f"dt must be > 0, got {dt}")
+    interval = 1.0 / timeline.sample_rate
+    ratio = interval / dt
+    rec_every = int(round(ratio))
+    if rec_every < 1 or abs(ratio - rec_every) > 1e-9 * ratio:
+        raise ValueError(f"dt = {dt:g} s must divide the output interval {interval:g} s")
+    n_samples = len(timeline.sample_times())
+    return StepPlan(timeline.t_start, dt, (n_samples - 1) * rec_every, rec_every, n_samples)
+
+
+def build_results(model, plan: StepPlan, rec: dict, snaps: np.ndarray, snap_every: int,
+                  status: np.ndarray, reasons: list, meta: dict, extended: bool = False) -> list:
+    """Result objects from recorded arrays: rec[ch] (N, n_t, ...), snaps (N, n_snap, n_nodes)."""
+    t = model.timeline.sample_times()
+    node_x = np.arange(model.line.n_dof // 2) * model.line.element_length
+    snap_t = t[::snap_every] if snap_every > 0 else np.empty(0)
+    out = []
+    for i in range(model.n_instances):
+        m = dict(meta, spec=model.specs[i].as_dict(), variant=model.variant, instance=i)
+        if status[i]:
+            out.append(diverged_result(m, reasons[i], model.n_contacts, len(node_x)))
+            continue
+        r = Result(t, rec["strip_force"][i], rec["pitch"][i], rec["strip_height"][i],
+                   rec["contact_position"][i], rec["friction"][i], snap_t,
+                   snaps[i] if snaps is not None else np.empty((0, len(node_x))), node_x, meta=m)
+        r.compute_indices(model.timeline.window_start, model.timeline.sample_rate, extended)
+        out.append(r)
+    return out

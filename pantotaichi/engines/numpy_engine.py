@@ -1,0 +1,113 @@
+"""Plain numpy-vectorised implementation of the semi-implicit scheme (docs/scheme.md).
+
+The baseline a user would write by hand: the whole ensemble advances together, one time
+step per Python iteration, banded beam solves with scipy. Same scheme, same model
+arrays and same RHS functions (``pantotaichi.dynamics``) as the reference path.
+
+Scheme (IMEX Heun / trapezoidal, order 2), per step of size h from t_n:
+  stage 1: explicit forces at (y_n, t_n): contact F¹, pantograph q̈_p¹, beam load Q¹
+  beam:    S v² = M v_n − h/2 C v_n − h K (q_n − q_c0) − h²/4 K v_n + h Q¹,
+           S = M + h/2 C + h²/4 K;   q_c,n+1 = q_n + h/2 (v_n + v²)
+  panto:   q_p² = q_p,n + h v_p,n,  v_p² = v_p,n + h q̈_p¹
+  stage 2: explicit forces at (y², t_n+1): F², q̈_p², Q²
+  final:   q_p,n+1 = q_p,n + h/2 (v_p,n + v_p²),  v_p,n+1 = v_p,n + h/2 (q̈_p¹ + q̈_p²)
+           v_c,n+1 = v² + h/2 M⁻¹ (Q² − Q¹)
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy.linalg import cho_solve_banded, cholesky_banded
+
+from .. import beam, dynamics
+from ..config import EngineConfig
+from .common import CHANNELS, build_results, step_plan
+
+
+class _BeamSolver:
+    """Banded factors of S (per support-factor group) and of M (shared)."""
+
+    def __init__(self, model, dt):
+        line = model.line
+        self.m_band = line.mass_band
+        self.m_chol = cholesky_banded(line.mass_band, lower=True)
+        self.groups = []
+        for f in np.unique(model.support_factor):
+            idx = np.nonzero(model.support_factor == f)[0]
+            k = line.stiffness_band(f)
+            c = line.damping_band(f)
+            s = line.mass_band + dt / 2 * c + dt**2 / 4 * k
+            self.groups.append((idx, k, c, cholesky_banded(s, lower=True)))
+
+    def stage_velocity(self, qc, vc, qc0, load, dt):
+        out = np.empty_like(vc)
+        for idx, k, c, s_chol in self.groups:
+            v, q = vc[idx], qc[idx] - qc0[idx]
+            rhs = (beam.band_matvec(self.m_band, v) - dt / 2 * beam.band_matvec(c, v)
+                   - dt * beam.band_matvec(k, q) - dt**2 / 4 * beam.band_matvec(k, v) + dt * load[idx])
+            out[idx] = cho_solve_banded((s_chol, True), rhs.T).T
+        return out
+
+    def mass_solve(self, load):
+        return cho_solve_banded((self.m_chol, True), load.T).T
+
+
+def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool = False,
+                   progress=None) -> list:
+    """Advance all instances of ``model`` together; returns a list of :class:`Result`."""
+    config = config or EngineConfig()
+    plan = step_plan(model.timeline, config.dt)
+    dt, n = plan.dt, model.n_instances
+    solver = _BeamSolver(model, dt)
+    qp, vp = model.q_start.copy(), np.zeros_like(model.q_start)
+    qc, vc = model.qc_start.copy(), np.zeros_like(model.qc_start)
+    qc0 = model.qc0
+    rec = {}
+    snaps = [] if config.snapshot_every > 0 else None
+    dead = np.zeros(n, bool)
+    reasons = [""] * n
+
+    def record(t):
+        o = dynamics.outputs(model, qp, vp, qc, vc, t)
+        for key in CHANNELS:
+            rec.setdefault(key, []).append(o[key])
+
+    start = time.perf_counter()
+    record(plan.time(0))
+    if snaps is not None:
+        snaps.append(qc[:, 0::2].copy())
+    for step in range(plan.n_steps):
+        t = plan.time(step)
+        c1 = dynamics.contacts(model, qp, vp, qc, vc, t)
+        a1 = dynamics.pantograph_accelerations(model, qp, vp, c1["F"], c1["fric"], t)
+        l1 = dynamics.beam_contact_load(model, c1)
+        v2 = solver.stage_velocity(qc, vc, qc0, l1, dt)
+        qc_new = qc + dt / 2 * (vc + v2)
+        qp2, vp2 = qp + dt * vp, vp + dt * a1
+        c2 = dynamics.contacts(model, qp2, vp2, qc_new, v2, t + dt)
+        a2 = dynamics.pantograph_accelerations(model, qp2, vp2, c2["F"], c2["fric"], t + dt)
+        l2 = dynamics.beam_contact_load(model, c2)
+        qp, vp = qp + dt / 2 * (vp + vp2), vp + dt / 2 * (a1 + a2)
+        vc = v2 + dt / 2 * solver.mass_solve(l2 - l1)
+        qc = qc_new
+        bad = ~dead & (~np.all(np.isfinite(qp), axis=1) | ~np.all(np.isfinite(qc), axis=1)
+                       | (np.max(np.abs(c2["F"]), axis=1) > config.divergence_force))
+        if np.any(bad):
+            for i in np.nonzero(bad)[0]:
+                reasons[i] = f"diverged at t = {t + dt:.6f} s (dt = {dt:g} s)"
+            dead |= bad
+            qp[bad], vp[bad], qc[bad], vc[bad] = model.q_start[bad], 0.0, model.qc_start[bad], 0.0
+        if (step + 1) % plan.rec_every == 0:
+            record(t + dt)
+            sample = (step + 1) // plan.rec_every
+            if snaps is not None and sample % config.snapshot_every == 0:
+                snaps.append(qc[:, 0::2].copy())
+        if progress is not None and (step + 1) % config.steps_per_launch == 0:
+            progress(step + 1, plan.n_steps)
+    wall = time.perf_counter() - start
+    arrays = {k: np.stack(v, axis=1) for k, v in rec.items()}
+    snap_arr = np.stack(snaps, axis=1) if snaps is not None else None
+    meta = {"engine": "numpy", "backend": "numpy", "dt": dt, "precision": "f64", "wall_s": wall,
+            "compile_s": 0.0, "n_instances": n, "scheme": "imex-heun-trapezoidal", "order": 2}
+    return build_results(model, plan, arrays, snap_arr, config.snapshot_every, dead, reasons, meta, extended)

@@ -1,0 +1,131 @@
+"""Static equilibrium of the coupled pantograph–ROCL system at rest (SPEC §2, §2.4).
+
+The uplift moment T0 is not given by the paper: it is solved so that the static total
+contact force equals ``static_uplift`` at the working position (SPEC §6: 110–120 N). The
+same solve re-establishes the reference static equilibrium when l0, lk, kb or F0 change
+(SPEC §5 "lk rule": the initial spring-box force keeps its static value).
+
+Multibody: Newton on z = [q_p (14), λ (10), T0] with the residual
+  Q_p(q, 0) − Φ_qᵀλ = 0,  Φ(q) = 0,  F1 + F2 = F_target,
+the beam entering through its static compliance at the two contacts (exact: the line
+is linear), y_c = y_c0 + G F.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import cho_solve_banded, cholesky_banded
+
+from . import lumped, multibody as mbm
+from .params import G as GRAVITY
+
+_MAX_NEWTON = 30
+
+
+def _line_response(mesh, factor, points, qc0):
+    """Unloaded wire heights y_c0 (N,k), compliance G (N,k,k) and K⁻¹Nᵀ (N,n_dof,k)."""
+    n, k = points.shape
+    yc0 = np.empty((n, k))
+    comp = np.empty((n, k, k))
+    sols = np.empty((n, mesh.n_dof, k))
+    chol, cache = {}, {}
+    for i in range(n):
+        key = (float(factor[i]), points[i].tobytes())
+        if key not in cache:
+            f = float(factor[i])
+            if f not in chol:
+                chol[f] = cholesky_banded(mesh.stiffness_band(f), lower=True)
+            pv = mesh.point_vectors(points[i])
+            sol = cho_solve_banded((chol[f], True), pv.T)
+            cache[key] = (pv, sol, pv @ sol)
+        pv, sols[i], comp[i] = cache[key]
+        yc0[i] = mesh.params.wire_height + pv @ qc0[i]
+    return yc0, comp, sols
+
+
+def _multibody_residual(mb, design, kj, yc0, comp, z, target):
+    q, lam, t0 = z[:, :14], z[:, 14:24], z[:, 24]
+    pen = q[:, 12:14] - yc0
+    a = np.eye(2) + kj * comp
+    force = np.linalg.solve(a, kj * pen[..., None])[..., 0]
+    zero = np.zeros_like(q)
+    Q = mbm.generalised_force(mb, design, q, zero, force, np.zeros_like(force), t0)
+    phi, jac, _ = mbm.constraint_terms(mb, q, zero)
+    r = np.empty_like(z)
+    r[:, :12] = Q[:, :12] - np.einsum("nij,ni->nj", jac, lam)
+    r[:, 12:14] = Q[:, 12:14]
+    r[:, 14:24] = 1e4 * phi
+    r[:, 24] = force.sum(axis=1) - target
+    return r, force
+
+
+def _multibody_guess(mb, design, kj, yc0, comp, target):
+    p = mb.params
+    n = len(target)
+    f = np.repeat(target[:, None] / 2, 2, axis=1)
+    ys = yc0 + np.einsum("nij,nj->ni", comp, f) + f / kj
+    fn = f + p.strip_mass * GRAVITY
+    delta = (fn - design["F0s"][:, None]) / design["kb"][:, None]
+    y4 = np.mean(ys + delta, axis=1) - design["lk"] - p.strip_thickness
+    q = np.zeros((n, 14))
+    q[:, :12] = mbm.frame_configuration(mb, mbm.phi1_for_pivot_height(mb, y4))
+    q[:, 12:14] = ys
+    Q = mbm.generalised_force(mb, design, q, np.zeros_like(q), f, np.zeros_like(f), np.zeros(n))
+    _, jac, _ = mbm.constraint_terms(mb, q, np.zeros_like(q))
+    a = np.concatenate([np.transpose(jac, (0, 2, 1)), np.zeros((n, 12, 1))], axis=2)
+    a[:, mbm.PHI1, 10] = -1.0
+    sol = np.einsum("nij,nj->ni", np.linalg.pinv(a), Q[:, :12])
+    z = np.concatenate([q, sol], axis=1)
+    return z
+
+
+def multibody_equilibrium(mb, design, kj, yc0, comp, target):
+    """Newton solve (vectorised over instances); returns q (N,14), T0 (N,), F (N,2)."""
+    z = _multibody_guess(mb, design, kj, yc0, comp, target)
+    for _ in range(_MAX_NEWTON):
+        r, force = _multibody_residual(mb, design, kj, yc0, comp, z, target)
+        if np.max(np.abs(r)) < 1e-9:
+            break
+        h = 1e-7 * (1.0 + np.abs(z))
+        jac = np.empty((z.shape[0], 25, 25))
+        for j in range(25):
+            zp = z.copy()
+            zp[:, j] += h[:, j]
+            jac[:, :, j] = (_multibody_residual(mb, design, kj, yc0, comp, zp, target)[0] - r) / h[:, j:j + 1]
+        z = z - np.linalg.solve(jac, r[..., None])[..., 0]
+    else:
+        raise RuntimeError(f"static equilibrium did not converge (residual {np.max(np.abs(r)):.2e})")
+    if np.any(force <= 0):
+        raise ValueError("static equilibrium has a strip out of contact: check l0, lk, kb, F0")
+    return z[:, :14], z[:, 24], force
+
+
+def solve(variant, body, mesh, params, specs, s0, offsets, factor, qc0, timeline, roughness0):
+    """Equilibria at full uplift and at touch; the per-instance design arrays.
+
+    ``roughness0`` (N,k): wire irregularity r at the initial contact points [m].
+    """
+    kj = params.contact.stiffness
+    yc0, comp, sols = _line_response(mesh, factor, s0 + offsets, qc0)
+    yc0 = yc0 + roughness0
+    uplift = np.array([s.static_uplift for s in specs])
+    touch = np.full_like(uplift, timeline.touch_force)
+    if variant == "multibody":
+        design = {"l0": np.array([s.l0 for s in specs]), "lk": np.array([s.lk for s in specs]),
+                  "kb": np.array([s.kb for s in specs]), "cb": np.array([s.cb for s in specs]),
+                  "F0s": np.array([s.F0 for s in specs]), "phi1_ref": np.full(len(specs), np.nan)}
+        q, t0, force = multibody_equilibrium(body, design, kj, yc0, comp, uplift)
+        design["phi1_ref"] = q[:, mbm.PHI1].copy()   # the drive spring is relaxed at t_r
+        if timeline.start == "raise":
+            q_t, t0_t, force_t = multibody_equilibrium(body, design, kj, yc0, comp, touch)
+        else:
+            q_t, t0_t, force_t = q, t0, force
+        design.update(T0=t0, T0_touch=t0_t)
+    else:
+        wire0, g = yc0[:, 0], comp[:, 0, 0]
+        q, nat, f = lumped.equilibrium(body, wire0, g, kj, uplift, uplift)
+        q_t, _, f_t = lumped.equilibrium(body, wire0, g, kj, touch, uplift)
+        force, force_t = f[:, None], f_t[:, None]
+        design = dict(nat, F_up=uplift, F_touch=touch)
+    qc = qc0 + np.einsum("nik,nk->ni", sols, force)
+    qc_t = qc0 + np.einsum("nik,nk->ni", sols, force_t)
+    return {"q": q, "qc": qc, "q_touch": q_t, "qc_touch": qc_t, "design": design}

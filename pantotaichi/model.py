@@ -1,0 +1,223 @@
+"""The ensemble model: every constant array of N instances, built once (STYLE, SPEC §2–3).
+
+``build_model(specs)`` turns a list of :class:`InstanceSpec` (speed, design, scenario,
+seeds) into a :class:`Model` of numpy arrays that the reference path and both ensemble
+engines consume unchanged. Nothing here changes during a run.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, replace
+from typing import Optional
+
+import numpy as np
+
+from . import equilibrium, line as line_mod, lumped, multibody, scenario
+from .params import Parameters
+
+VARIANTS = ("multibody", "lumped")
+DESIGN_KEYS = ("l0", "lk", "kb", "cb", "F0")
+_DESIGN_FIELDS = {"l0": "half_spacing", "lk": "spring_box_length", "kb": "spring_box_stiffness",
+                  "cb": "spring_box_damping", "F0": "spring_box_preload"}
+
+
+@dataclass(frozen=True)
+class InstanceSpec:
+    """One instance of an ensemble. ``None`` design values take the parameter defaults."""
+
+    speed: float = 120.0 / 3.6      # running speed v [m/s]
+    scenario: str = "baseline"      # "baseline" | "adverse" (SPEC §3)
+    friction_seed: int = 2026
+    height_seed: int = 2026
+    l0: Optional[float] = None      # strip half-spacing [m]
+    lk: Optional[float] = None      # nominal spring-box length [m]
+    kb: Optional[float] = None      # spring-box stiffness [N/m]
+    cb: Optional[float] = None      # spring-box damping [N s/m]
+    F0: Optional[float] = None      # spring-box preload F0s [N]
+    support_factor: Optional[float] = None   # α_s; None = scenario's value
+    static_uplift: Optional[float] = None    # static total contact force [N]
+
+    def resolved(self, params: Parameters) -> "InstanceSpec":
+        """Copy with every ``None`` replaced by its default, after validation."""
+        p = params.pantograph
+        kw = {k: getattr(self, k) if getattr(self, k) is not None else getattr(p, f)
+              for k, f in _DESIGN_FIELDS.items()}
+        if self.support_factor is None:
+            kw["support_factor"] = scenario.support_factor(self.scenario, params.support)
+        if self.static_uplift is None:
+            kw["static_uplift"] = p.static_uplift
+        out = replace(self, **kw)
+        out.validate()
+        return out
+
+    def validate(self) -> None:
+        """One-line ``ValueError`` for impossible values."""
+        if self.scenario not in scenario.SCENARIOS:
+            raise ValueError(f"unknown scenario {self.scenario!r}; choose from {scenario.SCENARIOS}")
+        if not self.speed > 0:
+            raise ValueError(f"speed must be > 0 m/s, got {self.speed}")
+        for k in ("l0", "lk", "kb", "static_uplift", "support_factor"):
+            v = getattr(self, k)
+            if v is not None and not v > 0:
+                raise ValueError(f"{k} must be > 0, got {v}")
+        for k in ("cb", "F0"):
+            v = getattr(self, k)
+            if v is not None and v < 0:
+                raise ValueError(f"{k} must be ≥ 0, got {v}")
+
+    def as_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class Timeline:
+    """Run protocol shared by all engines (SPEC §2.4)."""
+
+    t_end: float = 5.0          # [s]
+    t_run: float = 3.0          # t_r: start of running [s]
+    window_start: float = 3.2   # start of the statistics window [s]
+    sample_rate: float = 1000.0  # resampling rate of the outputs [Hz]
+    start: str = "static"       # "static" (equilibrium at t_r) | "raise" (simulate 0..t_r)
+    raise_time: float = 1.0     # uplift ramp duration in the raise phase [s]
+    touch_force: float = 20.0   # total contact force when the raise phase starts [N]
+
+    def validate(self) -> None:
+        if self.start not in ("static", "raise"):
+            raise ValueError(f"start must be 'static' or 'raise', got {self.start!r}")
+        if not (0 <= self.t_run < self.t_end and self.t_run <= self.window_start < self.t_end):
+            raise ValueError("need 0 ≤ t_run ≤ window_start < t_end")
+        if self.start == "raise" and not (0 < self.raise_time <= self.t_run):
+            raise ValueError("raise_time must be in (0, t_run]")
+        if self.sample_rate <= 0:
+            raise ValueError("sample_rate must be > 0")
+
+    @property
+    def t_start(self) -> float:
+        return 0.0 if self.start == "raise" else self.t_run
+
+    def sample_times(self) -> np.ndarray:
+        """Output times from the start of the simulation to t_end [s]."""
+        n = int(round((self.t_end - self.t_start) * self.sample_rate))
+        return self.t_start + np.arange(n + 1) / self.sample_rate
+
+    def uplift_ramp(self, t: float) -> float:
+        """Share of the working uplift applied at time t (smoothstep during the raise)."""
+        if self.start != "raise" or t >= self.raise_time:
+            return 1.0
+        x = max(t, 0.0) / self.raise_time
+        return x * x * (3.0 - 2.0 * x)
+
+
+@dataclass(frozen=True)
+class Model:
+    """Constant arrays of an ensemble of N instances (shapes in brackets)."""
+
+    params: Parameters
+    variant: str
+    timeline: Timeline
+    specs: tuple                 # resolved InstanceSpec, (N,)
+    line: line_mod.LineMesh      # shared mesh and matrices
+    body: object                 # MultibodyDef or LumpedDef
+    s0: float                    # initial contact reference position [m]
+    speed: np.ndarray            # (N,) [m/s]
+    offsets: np.ndarray          # (N, k) contact offsets from the reference [m]
+    design: dict                 # per-instance arrays (N,): l0 lk kb cb F0s T0 T0_touch | e1 e2 e3 F_up F_touch
+    mu: np.ndarray               # (N, n_mu) friction samples
+    mu_spacing: float            # [m] spacing of the mu and roughness samples
+    roughness: np.ndarray        # (N, n_mu) contact-wire irregularity r(s) [m]
+    support_factor: np.ndarray   # (N,)
+    support_heights: np.ndarray  # (N, n_supports) [m]
+    qc0: np.ndarray              # (N, n_dof) gravity equilibrium q_c0
+    q_start: np.ndarray          # (N, n_p) pantograph coordinates at the start of the run
+    qc_start: np.ndarray         # (N, n_dof) beam coordinates at the start of the run
+    q_static: np.ndarray         # (N, n_p) static equilibrium at full uplift (t_r)
+    qc_static: np.ndarray        # (N, n_dof)
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def n_instances(self) -> int:
+        return len(self.specs)
+
+    @property
+    def n_contacts(self) -> int:
+        return self.offsets.shape[1]
+
+    @property
+    def n_coords(self) -> int:
+        return self.q_start.shape[1]
+
+    def uplift(self, t: float) -> np.ndarray:
+        """Uplift moment T0(t) [N m] (multibody) or force F_up(t) [N] (lumped), (N,)."""
+        w = self.timeline.uplift_ramp(t)
+        d = self.design
+        if self.variant == "multibody":
+            return d["T0_touch"] + w * (d["T0"] - d["T0_touch"])
+        return d["F_touch"] + w * (d["F_up"] - d["F_touch"])
+
+    def subset(self, idx) -> "Model":
+        """The model of the instances ``idx`` (same mesh)."""
+        idx = np.atleast_1d(np.asarray(idx))
+        per = {k: v[idx] for k, v in self.design.items()}
+        return replace(self, specs=tuple(self.specs[i] for i in idx), speed=self.speed[idx],
+                       offsets=self.offsets[idx], design=per, mu=self.mu[idx], roughness=self.roughness[idx],
+                       support_factor=self.support_factor[idx], support_heights=self.support_heights[idx],
+                       qc0=self.qc0[idx], q_start=self.q_start[idx], qc_start=self.qc_start[idx],
+                       q_static=self.q_static[idx], qc_static=self.qc_static[idx])
+
+
+def build_model(specs, params: Parameters | None = None, variant: str = "multibody",
+                elements_per_span: int = 4, timeline: Timeline | None = None) -> Model:
+    """Build the :class:`Model` of an ensemble (SPEC §2–3). ``specs``: InstanceSpec list."""
+    params = params or Parameters()
+    timeline = timeline or Timeline()
+    timeline.validate()
+    if variant not in VARIANTS:
+        raise ValueError(f"unknown pantograph variant {variant!r}; choose from {VARIANTS}")
+    if elements_per_span < 1:
+        raise ValueError("elements_per_span must be ≥ 1")
+    specs = tuple(s.resolved(params) for s in specs)
+    if not specs:
+        raise ValueError("an ensemble needs at least one instance")
+    speed = np.array([s.speed for s in specs])
+    l0 = np.array([s.l0 for s in specs])
+    travel = float(np.max(speed)) * (timeline.t_end - timeline.t_run)
+    n_spans = line_mod.n_spans_for(params.line, travel, float(np.max(l0)))
+    mesh = line_mod.build_line(params.line, n_spans, elements_per_span)
+    s0 = params.line.lead_spans * params.line.span
+    if np.any(l0 >= s0):
+        raise ValueError("l0 too large: the rear strip would start off the line")
+    factor = np.array([s.support_factor for s in specs])
+    heights = np.array([scenario.support_heights(s.scenario, mesh.support_x, params.support, s.height_seed,
+                                                 params.line.height_irregularity)
+                        for s in specs])
+    mu = np.array([scenario.friction_samples(s.scenario, mesh.length, params.friction, s.friction_seed)
+                   for s in specs])
+    lp = params.line
+    rough = np.array([scenario.wire_irregularity(mesh.length, params.friction.sample_spacing,
+                                                 lp.wire_irregularity_rms, lp.wire_irregularity_correlation,
+                                                 s.height_seed) for s in specs])
+    qc0 = _static_profiles(mesh, factor, heights)
+    if variant == "multibody":
+        body = multibody.build_multibody(params.pantograph)
+        offsets = np.stack([-l0, l0], axis=1)
+    else:
+        body = lumped.build_lumped(params.lumped)
+        offsets = np.zeros((len(specs), 1))
+    r0 = scenario.mu_at(rough, params.friction.sample_spacing, s0 + offsets)
+    st = equilibrium.solve(variant, body, mesh, params, specs, s0, offsets, factor, qc0, timeline, r0)
+    q_start = st["q_touch"] if timeline.start == "raise" else st["q"]
+    qc_start = st["qc_touch"] if timeline.start == "raise" else st["qc"]
+    return Model(params, variant, timeline, specs, mesh, body, s0, speed, offsets, st["design"],
+                 mu, params.friction.sample_spacing, rough, factor, heights, qc0, q_start, qc_start,
+                 st["q"], st["qc"], {"elements_per_span": elements_per_span, "n_spans": n_spans})
+
+
+def _static_profiles(mesh, factor, heights):
+    """q_c0 per instance, computed once per distinct (α_s, Δh) line."""
+    out = np.empty((len(factor), mesh.n_dof))
+    cache = {}
+    for i, (f, h) in enumerate(zip(factor, heights)):
+        key = (float(f), h.tobytes())
+        if key not in cache:
+            cache[key] = mesh.static_profile(f, h)
+        out[i] = cache[key]
+    return out

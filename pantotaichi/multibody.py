@@ -1,0 +1,220 @@
+"""Multibody dual-strip pantograph (SPEC §2.1), numpy, vectorised over instances.
+
+Coordinates q_p = [x1 y1 φ1 x2 y2 φ2 x3 y3 φ3 x4 y4 φ4 ys1 ys2] (14): absolute centre-of-
+mass positions [m] and angles [rad] of the lower arm (1), lower rod (2), upper arm (3) and
+panhead frame (4), then the heights of the rear (1) and front (2) strip contact points [m].
+Heights are measured from the ground pivot A of the lower arm.
+
+This file is the numpy twin of the Taichi kernel functions in
+``pantotaichi/engines/taichi_kernels.py``; ``tests/test_parity.py`` checks that both give
+the same accelerations at random states.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .params import G, PantographParams
+
+N_COORDS = 14
+N_BODY_COORDS = 12
+N_CONSTRAINTS = 10
+Y4, PHI4, YS1, YS2 = 10, 11, 12, 13
+PHI1, PHI3 = 2, 8
+
+
+@dataclass(frozen=True)
+class MultibodyDef:
+    """Constant data of the multibody pantograph shared by all instances."""
+
+    params: PantographParams
+    mass: np.ndarray        # diagonal of M_p, (14,) [kg, kg m^2]
+    weight: np.ndarray      # gravity part of Q_p, (14,) [N]
+    joint_a: np.ndarray     # body index (0..3) of side a of each joint, (5,)
+    joint_ua: np.ndarray    # local position of the joint on body a, (5, 2) [m]
+    joint_b: np.ndarray     # body index of side b, −1 for ground, (5,)
+    joint_ub: np.ndarray    # local position on body b, or ground point, (5, 2) [m]
+
+
+def build_multibody(p: PantographParams) -> MultibodyDef:
+    """Bodies, inertias and the five revolute joints (SPEC §2.1)."""
+    a, b, d, c = p.lower_arm_length, p.upper_arm_length, p.upper_arm_extension, p.rod_length
+    m = [p.lower_arm_mass, p.lower_rod_mass, p.upper_arm_mass, p.panhead_frame_mass]
+    inertia = [m[0] * a**2 / 12, m[1] * c**2 / 12, m[2] * (b + d) ** 2 / 12, p.panhead_inertia]
+    mass = np.zeros(N_COORDS)
+    weight = np.zeros(N_COORDS)
+    for j in range(4):
+        mass[3 * j: 3 * j + 2] = m[j]
+        mass[3 * j + 2] = inertia[j]
+        weight[3 * j + 1] = -m[j] * G
+    mass[YS1] = mass[YS2] = p.strip_mass
+    weight[YS1] = weight[YS2] = -p.strip_mass * G
+    # joints: A (ground–lower arm), B (ground–rod), C (lower arm–upper arm),
+    # D (rod–upper arm), E (upper arm–panhead at the panhead reference point)
+    joint_a = np.array([0, 1, 0, 1, 2])
+    joint_ua = np.array([[-a / 2, 0], [-c / 2, 0], [a / 2, 0], [c / 2, 0], [b / 2, 0]])
+    joint_b = np.array([-1, -1, 2, 2, 3])
+    joint_ub = np.array([[0.0, 0.0], [p.rod_pivot_x, p.rod_pivot_y],
+                         [-b / 2, 0], [-b / 2 - d, 0], [0.0, 0.0]])
+    return MultibodyDef(p, mass, weight, joint_a, joint_ua, joint_b, joint_ub)
+
+
+def _rot(phi, u):
+    """R(φ)u and dR/dφ·u for φ (N,), u (2,) → two (N, 2) arrays."""
+    c, s = np.cos(phi), np.sin(phi)
+    ru = np.stack([c * u[0] - s * u[1], s * u[0] + c * u[1]], axis=-1)
+    dru = np.stack([-s * u[0] - c * u[1], c * u[0] - s * u[1]], axis=-1)
+    return ru, dru
+
+
+def constraint_terms(mb: MultibodyDef, q: np.ndarray, v: np.ndarray):
+    """Φ (N,10), Φ_q (N,10,12) and γ0 = −(Φ_q q̇)_q q̇ (N,10) of the revolute joints.
+
+    Φ_k = r_a + R(φ_a)u_a − (r_b + R(φ_b)u_b) for joint k (ground: the fixed point).
+    """
+    n = q.shape[0]
+    phi = np.zeros((n, 10))
+    jac = np.zeros((n, 10, N_BODY_COORDS))
+    gam = np.zeros((n, 10))
+    for k in range(5):
+        rows = slice(2 * k, 2 * k + 2)
+        for side, body, u in ((1.0, mb.joint_a[k], mb.joint_ua[k]), (-1.0, mb.joint_b[k], mb.joint_ub[k])):
+            if body < 0:
+                phi[:, rows] += side * u
+                continue
+            i = 3 * body
+            ru, dru = _rot(q[:, i + 2], u)
+            phi[:, rows] += side * (q[:, i: i + 2] + ru)
+            jac[:, rows, i: i + 2] += side * np.eye(2)
+            jac[:, rows, i + 2] += side * dru
+            gam[:, rows] += side * ru * v[:, i + 2, None] ** 2
+    return phi, jac, gam
+
+
+def spring_boxes(mb: MultibodyDef, design: dict, q: np.ndarray, v: np.ndarray):
+    """Compression Δ_i, rate Δ̇_i and spring-box force F_Ni (N,2) (SPEC §2.1).
+
+    y_b1,2 = y4 ∓ l0 sin φ4;  Δ_i = y_bi + lk + bs − y_si;  F_Ni = F0s + kb Δ_i + cb Δ̇_i.
+    """
+    l0 = design["l0"][:, None]
+    sgn = np.array([-1.0, 1.0])
+    yb = q[:, Y4, None] + sgn * l0 * np.sin(q[:, PHI4, None])
+    vb = v[:, Y4, None] + sgn * l0 * np.cos(q[:, PHI4, None]) * v[:, PHI4, None]
+    comp = yb + design["lk"][:, None] + mb.params.strip_thickness - q[:, YS1:YS2 + 1]
+    rate = vb - v[:, YS1:YS2 + 1]
+    force = design["F0s"][:, None] + design["kb"][:, None] * comp + design["cb"][:, None] * rate
+    return comp, rate, force
+
+
+def generalised_force(mb: MultibodyDef, design: dict, q, v, contact_force, friction_force, uplift_moment):
+    """Q_p (N,14) with gravity, T0, spring boxes, contact and friction moments (SPEC §2.1).
+
+    ``contact_force`` F_i and ``friction_force`` f_i = μ_i F_i are (N,2), positive as in
+    the SPEC (F upward on the wire, f backwards on the strip); ``uplift_moment`` T0 (N,).
+    """
+    p = mb.params
+    _, _, fn = spring_boxes(mb, design, q, v)
+    m_r = p.pitch_stiffness * (q[:, PHI4] - p.pitch_reference) + p.pitch_damping * v[:, PHI4]
+    m_n = design["l0"] * np.cos(q[:, PHI4]) * (fn[:, 0] - fn[:, 1])
+    m_f = friction_force[:, 0] * (q[:, YS1] - q[:, Y4]) + friction_force[:, 1] * (q[:, YS2] - q[:, Y4])
+    Q = np.broadcast_to(mb.weight, q.shape).copy()
+    # drive characteristic about its relaxed angle (NaN: relaxed at the current angle,
+    # used while solving the working equilibrium that defines φ1_ref)
+    ref = np.where(np.isnan(design["phi1_ref"]), q[:, PHI1], design["phi1_ref"])
+    Q[:, PHI1] += uplift_moment - p.drive_stiffness * (q[:, PHI1] - ref) - p.drive_damping * v[:, PHI1]
+    Q[:, PHI3] += m_r
+    Q[:, Y4] -= fn[:, 0] + fn[:, 1]
+    Q[:, PHI4] += m_n + m_f - m_r
+    Q[:, YS1] += fn[:, 0] - contact_force[:, 0]
+    Q[:, YS2] += fn[:, 1] - contact_force[:, 1]
+    return Q
+
+
+def accelerations(mb: MultibodyDef, design: dict, q, v, contact_force, friction_force, uplift_moment):
+    """q̈_p (N,14) and λ (N,10) from the reduced multiplier system (SPEC §2.1).
+
+    (Φ_q M⁻¹ Φ_qᵀ) λ = Φ_q M⁻¹ Q − γ,  γ = γ0 − 2αΦ̇ − β²Φ,  q̈ = M⁻¹ (Q − Φ_qᵀ λ).
+    """
+    p = mb.params
+    Q = generalised_force(mb, design, q, v, contact_force, friction_force, uplift_moment)
+    phi, jac, gam0 = constraint_terms(mb, q, v)
+    minv = 1.0 / mb.mass[:N_BODY_COORDS]
+    phidot = np.einsum("nij,nj->ni", jac, v[:, :N_BODY_COORDS])
+    gam = gam0 - 2 * p.baumgarte_alpha * phidot - p.baumgarte_beta**2 * phi
+    jm = jac * minv
+    a_mat = np.einsum("nij,nkj->nik", jm, jac)
+    rhs = np.einsum("nij,nj->ni", jm, Q[:, :N_BODY_COORDS]) - gam
+    lam = np.linalg.solve(a_mat, rhs[..., None])[..., 0]
+    acc = Q / mb.mass
+    acc[:, :N_BODY_COORDS] -= np.einsum("nij,ni->nj", jm, lam)
+    return acc, lam
+
+
+# ---------------------------------------------------------------- kinematics
+
+def frame_configuration(mb: MultibodyDef, phi1: np.ndarray) -> np.ndarray:
+    """Body coordinates (N,12) of the closed four-bar at lower-arm angle φ1, φ4 = 0."""
+    p = mb.params
+    a, b, d, c = p.lower_arm_length, p.upper_arm_length, p.upper_arm_extension, p.rod_length
+    phi1 = np.atleast_1d(np.asarray(phi1, dtype=float))
+    pc = a * np.stack([np.cos(phi1), np.sin(phi1)], -1)
+    pb = np.array([p.rod_pivot_x, p.rod_pivot_y])
+    # D is at distance d from C and c from B: circle–circle intersection
+    dcb = pb - pc
+    dist = np.linalg.norm(dcb, axis=-1)
+    along = (d**2 - c**2 + dist**2) / (2 * dist)
+    h = np.sqrt(np.maximum(d**2 - along**2, 0.0))
+    e = dcb / dist[:, None]
+    perp = np.stack([-e[:, 1], e[:, 0]], -1)
+    pd = pc + along[:, None] * e + h[:, None] * perp   # branch with the upper arm running back
+    u3 = (pc - pd) / d
+    phi3 = np.arctan2(u3[:, 1], u3[:, 0])
+    pe = pc + b * u3
+    phi2 = np.arctan2(pd[:, 1] - pb[1], pd[:, 0] - pb[0])
+    q = np.zeros((len(phi1), N_BODY_COORDS))
+    q[:, 0:2] = pc / 2
+    q[:, 2] = phi1
+    q[:, 3:5] = (pb + pd) / 2
+    q[:, 5] = phi2
+    q[:, 6:8] = (pc + pe) / 2
+    q[:, 8] = phi3
+    q[:, 9:11] = pe
+    return q
+
+
+def phi1_for_pivot_height(mb: MultibodyDef, height: np.ndarray) -> np.ndarray:
+    """Lower-arm angle φ1 that puts the panhead pivot E at ``height`` [m] (bisection)."""
+    height = np.atleast_1d(np.asarray(height, dtype=float))
+    lo = np.full_like(height, np.radians(22.0))
+    hi = np.full_like(height, np.radians(60.0))
+    ylo = frame_configuration(mb, lo)[:, 10]
+    yhi = frame_configuration(mb, hi)[:, 10]
+    if np.any((height < ylo) | (height > yhi)):
+        raise ValueError(f"panhead height outside the frame's working range "
+                         f"{ylo.min():.3f}–{yhi.max():.3f} m")
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        below = frame_configuration(mb, mid)[:, 10] < height
+        lo = np.where(below, mid, lo)
+        hi = np.where(below, hi, mid)
+    return 0.5 * (lo + hi)
+
+
+def equivalent_head_mass(mb: MultibodyDef, phi1: float) -> dict:
+    """Equivalent vertical masses at the panhead pivot (kinetic-energy equivalence) [kg].
+
+    Velocities of the 1-dof frame follow from finite differences of the closed-loop
+    configuration; m_eq = Σ (m v² + J ω²) / v_E,y².
+    """
+    h = 1e-6
+    qa, qb = frame_configuration(mb, [phi1 - h]), frame_configuration(mb, [phi1 + h])
+    dq = ((qb - qa) / (2 * h))[0]
+    m = mb.mass[:N_BODY_COORDS]
+    vy = dq[10]
+    per_body = [(m[3 * j] * (dq[3 * j] ** 2 + dq[3 * j + 1] ** 2) + m[3 * j + 2] * dq[3 * j + 2] ** 2) / vy**2
+                for j in range(4)]
+    p = mb.params
+    return {"frame": sum(per_body[:3]), "panhead_frame": per_body[3],
+            "head": per_body[3] + 2 * p.strip_mass, "total": sum(per_body) + 2 * p.strip_mass,
+            "lever_ratio": vy}

@@ -1,0 +1,49 @@
+"""Result of one simulated instance, the same object from every engine."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import indices as idx
+
+
+@dataclass
+class Result:
+    """Resampled histories of one instance (n_t samples at the timeline's sample rate).
+
+    Histories may be empty (shape (0, ...)) when a sweep keeps indices only.
+    """
+
+    t: np.ndarray                 # (n_t,) sample times [s]
+    strip_force: np.ndarray       # (n_t, k) contact force F_i of each strip (rear, front) [N]
+    pitch: np.ndarray             # (n_t,) panhead pitch φ4 [rad] (0 for the lumped variant)
+    strip_height: np.ndarray      # (n_t, k) strip contact-point height y_si [m]
+    contact_position: np.ndarray  # (n_t, k) contact position s_i on the line [m]
+    friction: np.ndarray          # (n_t, k) friction coefficient μ_i at the contacts [-]
+    deflection_t: np.ndarray      # (n_snap,) times of the beam snapshots [s]
+    deflection: np.ndarray        # (n_snap, n_nodes) wire displacement y at the nodes [m]
+    node_x: np.ndarray            # (n_nodes,) node positions [m]
+    indices: dict = field(default_factory=dict)
+    meta: dict = field(default_factory=dict)
+    status: str = "ok"            # "ok" | "diverged"
+
+    @property
+    def total_force(self) -> np.ndarray:
+        """F_Σ = F1 + F2 [N], (n_t,)."""
+        return self.strip_force.sum(axis=1)
+
+    def compute_indices(self, window_start: float, sample_rate: float, extended: bool = False) -> dict:
+        """(Re)compute the SPEC §4 indices from the stored histories."""
+        self.indices = idx.compute(self.t, self.strip_force, self.pitch, window_start, sample_rate,
+                                   extended=extended)
+        return self.indices
+
+
+def diverged_result(meta: dict, reason: str, k: int, n_nodes: int) -> Result:
+    """Placeholder for an instance that was flagged and stopped: NaN indices, no histories."""
+    e = np.empty((0,))
+    nan = float("nan")
+    ind = {k_: nan for k_ in ("eta_phi", "eta_sigma", "eta_U", "max", "min", "mean", "std")}
+    return Result(e, np.empty((0, k)), e, np.empty((0, k)), np.empty((0, k)), np.empty((0, k)),
+                  e, np.empty((0, n_nodes)), e, ind, dict(meta, divergence=reason), "diverged")

@@ -1,0 +1,118 @@
+"""Scenarios: friction fields and support deviations (SPEC §3).
+
+Random components are seeded and reproducible. Friction and support heights draw from
+independent streams of the same seed (``numpy.random.SeedSequence([seed, stream])``),
+so the paper's "seed 2026 for both" does not make them share random numbers.
+
+Friction field model (documented choice, docs/model.md): η is a stationary Gaussian
+field with squared-exponential correlation ρ(Δs) = exp(−Δs²/(2ℓ²)), ℓ = 1.5 m, obtained
+by convolving white noise sampled every 0.25 m with a Gaussian kernel of standard
+deviation ℓ/√2, then normalised by its maximum absolute value over the sampled line, so
+max|η| = 1 (SPEC §3). μ(s) between samples is linear.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .params import FrictionParams, SupportDeviationParams
+
+FRICTION_STREAM = 1
+HEIGHT_STREAM = 2
+IRREGULARITY_STREAM = 3
+WIRE_STREAM = 4
+SCENARIOS = ("baseline", "adverse")
+
+
+def rng_for(seed: int, stream: int) -> np.random.Generator:
+    """Independent generator for (seed, stream)."""
+    return np.random.default_rng(np.random.SeedSequence([int(seed), int(stream)]))
+
+
+def correlated_field(n_samples: int, spacing: float, correlation_length: float, seed: int,
+                     stream: int = FRICTION_STREAM, normalise: str = "max") -> np.ndarray:
+    """Correlated Gaussian field, shape (n_samples,): max|η| = 1 (``normalise="max"``) or
+    unit sample RMS (``"rms"``)."""
+    rng = rng_for(seed, stream)
+    sigma = correlation_length / np.sqrt(2.0) / spacing      # kernel std in samples
+    half = int(np.ceil(4 * sigma))
+    k = np.exp(-0.5 * (np.arange(-half, half + 1) / sigma) ** 2)
+    white = rng.standard_normal(n_samples + 2 * half)
+    g = np.convolve(white, k / np.sqrt(np.sum(k**2)), mode="valid")
+    if normalise == "rms":
+        g = g - g.mean()
+        return g / np.sqrt(np.mean(g**2))
+    return g / np.max(np.abs(g))
+
+
+def wire_irregularity(line_length: float, spacing: float, rms: float, correlation: float, seed: int) -> np.ndarray:
+    """Contact-wire surface irregularity r(s) [m] sampled every ``spacing`` (zero if rms = 0)."""
+    n = int(np.ceil(line_length / spacing)) + 2
+    if rms == 0.0:
+        return np.zeros(n)
+    return rms * correlated_field(n, spacing, correlation, seed, WIRE_STREAM, "rms")
+
+
+def friction_samples(scenario: str, line_length: float, p: FrictionParams, seed: int) -> np.ndarray:
+    """μ sampled every ``p.sample_spacing`` from 0 to ≥ line_length (SPEC §3)."""
+    n = int(np.ceil(line_length / p.sample_spacing)) + 2
+    if scenario == "baseline":
+        return np.full(n, p.baseline_mu)
+    if scenario == "adverse":
+        eta = correlated_field(n, p.sample_spacing, p.correlation_length, seed)
+        return np.clip(p.adverse_mu0 * (1.0 + p.adverse_amplitude * eta), p.mu_min, p.mu_max)
+    raise ValueError(f"unknown scenario {scenario!r}; choose from {SCENARIOS}")
+
+
+def support_heights(scenario: str, support_x: np.ndarray, p: SupportDeviationParams, seed: int,
+                    irregularity: float = 0.0) -> np.ndarray:
+    """Reference-height deviations of the supports [m] (SPEC §3).
+
+    Adverse: Δh_i = A_h sin(2π x_i/λ_h) + ε_i with ε_i uniform in [−random_height,
+    +random_height] (choice: "0.5 mm local deviation" read as its bound). Every scenario
+    adds the line's installation irregularity, uniform in ±``irregularity`` (its own
+    stream of the same seed; 0 disables it).
+    """
+    if scenario not in SCENARIOS:
+        raise ValueError(f"unknown scenario {scenario!r}; choose from {SCENARIOS}")
+    n = len(support_x)
+    dev = rng_for(seed, IRREGULARITY_STREAM).uniform(-1.0, 1.0, n) * irregularity
+    if scenario == "adverse":
+        eps = rng_for(seed, HEIGHT_STREAM).uniform(-p.random_height, p.random_height, n)
+        dev = dev + p.height_amplitude * np.sin(2 * np.pi * support_x / p.height_wavelength) + eps
+    return dev
+
+
+def support_factor(scenario: str, p: SupportDeviationParams) -> float:
+    """Support-stiffness factor α_s of a scenario (1 in the baseline)."""
+    return p.stiffness_factor if scenario == "adverse" else 1.0
+
+
+def mu_at(samples: np.ndarray, spacing: float, s: np.ndarray) -> np.ndarray:
+    """Linear interpolation of samples (…, n_mu) (μ or r) at positions s (…, k) [m]."""
+    u = np.clip(np.asarray(s) / spacing, 0.0, samples.shape[-1] - 1.000001)
+    i = np.floor(u).astype(int)
+    w = u - i
+    lo = np.take_along_axis(samples, i, axis=-1)
+    hi = np.take_along_axis(samples, i + 1, axis=-1)
+    return (1 - w) * lo + w * hi
+
+
+@dataclass(frozen=True)
+class ScenarioArrays:
+    """Per-instance scenario data for an ensemble."""
+
+    mu: np.ndarray               # (N, n_mu) friction samples [-]
+    mu_spacing: float            # [m]
+    support_factor: np.ndarray   # (N,) α_s
+    support_heights: np.ndarray  # (N, n_supports) Δh [m]
+
+
+def slope_at(samples: np.ndarray, spacing: float, s: np.ndarray) -> np.ndarray:
+    """d/ds of the linear interpolation of samples at s [1/m · unit]."""
+    u = np.clip(np.asarray(s) / spacing, 0.0, samples.shape[-1] - 1.000001)
+    i = np.floor(u).astype(int)
+    lo = np.take_along_axis(samples, i, axis=-1)
+    hi = np.take_along_axis(samples, i + 1, axis=-1)
+    return (hi - lo) / spacing
