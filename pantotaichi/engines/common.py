@@ -55,3 +55,50 @@ def build_results(model, plan: StepPlan, rec: dict, snaps: np.ndarray, snap_ever
         r.compute_indices(model.timeline.window_start, model.timeline.sample_rate, extended)
         out.append(r)
     return out
+
+
+class ChunkEmitter:
+    """Hands newly recorded samples to ``on_chunk`` as the engine advances (live streaming).
+
+    Each call receives a dict: ``t`` (n,) sample times [s]; every channel of
+    :data:`CHANNELS` as (N, n, ...); ``deflection_t`` (m,) and ``deflection`` (N, m, n_nodes)
+    for the beam snapshots taken in the chunk; ``diverged`` (N,) bool flags so far.
+    ``rec`` holds lists of per-sample arrays (N, ...); ``snaps`` a list of (N, n_nodes).
+    """
+
+    def __init__(self, model, on_chunk):
+        self.on_chunk = on_chunk
+        self.t = model.timeline.sample_times()
+        self.snap_t = None
+        self.sent = 0
+        self.sent_snaps = 0
+
+    def emit(self, rec: dict, snaps, diverged, snap_times=None):
+        if self.on_chunk is None:
+            return
+        n = len(rec[CHANNELS[0]])
+        chunk = {"t": self.t[self.sent:n]}
+        for key in CHANNELS:
+            chunk[key] = np.stack(rec[key][self.sent:n], axis=1)
+        if snaps is not None and len(snaps) > self.sent_snaps:
+            m = len(snaps)
+            chunk["deflection"] = np.stack(snaps[self.sent_snaps:m], axis=1)
+            chunk["deflection_t"] = snap_times[self.sent_snaps:m] if snap_times is not None else None
+            self.sent_snaps = m
+        chunk["diverged"] = np.array(diverged, copy=True)
+        self.sent = n
+        self.on_chunk(chunk)
+
+
+def chunk_from_results(results: list) -> dict:
+    """One chunk holding whole results (engines without live chunks, e.g. the reference)."""
+    ok = [r for r in results if r.status == "ok"]
+    ref = ok[0] if ok else results[0]
+    chunk = {"t": ref.t, "deflection_t": ref.deflection_t,
+             "diverged": np.array([r.status != "ok" for r in results])}
+    for key in CHANNELS:
+        chunk[key] = np.stack([getattr(r, key) if r.status == "ok" else np.full_like(getattr(ref, key), np.nan)
+                               for r in results])
+    chunk["deflection"] = np.stack([r.deflection if r.status == "ok" else np.full_like(ref.deflection, np.nan)
+                                    for r in results])
+    return chunk

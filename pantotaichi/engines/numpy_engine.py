@@ -22,7 +22,7 @@ from scipy.linalg import cho_solve_banded, cholesky_banded
 
 from .. import beam, dynamics
 from ..config import EngineConfig
-from .common import CHANNELS, build_results, step_plan
+from .common import CHANNELS, ChunkEmitter, build_results, step_plan
 
 
 class _BeamSolver:
@@ -54,8 +54,12 @@ class _BeamSolver:
 
 
 def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool = False,
-                   progress=None) -> list:
-    """Advance all instances of ``model`` together; returns a list of :class:`Result`."""
+                   progress=None, on_chunk=None) -> list:
+    """Advance all instances of ``model`` together; returns a list of :class:`Result`.
+
+    ``progress(done_steps, total_steps)`` and ``on_chunk(chunk)`` are called after every
+    ``config.steps_per_launch`` steps (see :func:`pantotaichi.engines.common.ChunkEmitter`).
+    """
     config = config or EngineConfig()
     plan = step_plan(model.timeline, config.dt)
     dt, n = plan.dt, model.n_instances
@@ -73,6 +77,7 @@ def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool 
         for key in CHANNELS:
             rec.setdefault(key, []).append(o[key])
 
+    emitter = ChunkEmitter(model, on_chunk)
     start = time.perf_counter()
     record(plan.time(0))
     if snaps is not None:
@@ -103,8 +108,10 @@ def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool 
             sample = (step + 1) // plan.rec_every
             if snaps is not None and sample % config.snapshot_every == 0:
                 snaps.append(qc[:, 0::2].copy())
-        if progress is not None and (step + 1) % config.steps_per_launch == 0:
-            progress(step + 1, plan.n_steps)
+        if (step + 1) % config.steps_per_launch == 0 or step + 1 == plan.n_steps:
+            emitter.emit(rec, snaps, dead, emitter.t[::max(config.snapshot_every, 1)])
+            if progress is not None:
+                progress(step + 1, plan.n_steps)
     wall = time.perf_counter() - start
     arrays = {k: np.stack(v, axis=1) for k, v in rec.items()}
     snap_arr = np.stack(snaps, axis=1) if snaps is not None else None
