@@ -18,7 +18,8 @@ class UserError(Exception):
 
 def fail(message: str) -> None:
     """Print ``error: message`` on stderr and exit with code 2."""
-    err_console.print(f"error: {message}", markup=False, highlight=False)
+    # soft_wrap: rich would otherwise break a long message over lines at the console width
+    err_console.print(f"error: {message}", markup=False, highlight=False, soft_wrap=True)
     raise typer.Exit(code=2)
 
 

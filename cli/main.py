@@ -12,6 +12,21 @@ from .common import guarded, print_json  # noqa: E402
 app = typer.Typer(no_args_is_help=True, add_completion=False,
                   help="Dual-strip pantograph – rigid overhead contact line simulator.")
 
+from .sweep_cmd import sweep as _sweep  # noqa: E402
+
+app.command("sweep")(_sweep)
+
+from .run_cmd import run as _run  # noqa: E402
+from .replay_cmd import replay as _replay  # noqa: E402
+
+app.command("run")(_run)
+app.command("replay")(_replay)
+
+from .study_cmd import reproduce as _reproduce, study_app as _study_app  # noqa: E402
+
+app.add_typer(_study_app, name="study")
+app.command("reproduce")(_reproduce)
+
 
 @app.command()
 @guarded

@@ -91,9 +91,14 @@ def multibody_equilibrium(mb, design, kj, yc0, comp, target):
             zp = z.copy()
             zp[:, j] += h[:, j]
             jac[:, :, j] = (_multibody_residual(mb, design, kj, yc0, comp, zp, target)[0] - r) / h[:, j:j + 1]
-        z = z - np.linalg.solve(jac, r[..., None])[..., 0]
+        dz = np.linalg.solve(jac, r[..., None])[..., 0]
+        z = z - dz
+        if np.max(np.abs(dz) / (1.0 + np.abs(z))) < 1e-13:    # converged to round-off
+            r, force = _multibody_residual(mb, design, kj, yc0, comp, z, target)
+            break
     else:
-        raise RuntimeError(f"static equilibrium did not converge (residual {np.max(np.abs(r)):.2e})")
+        raise ValueError(f"static equilibrium did not converge (residual {np.max(np.abs(r)):.2e}): "
+                         "check the design parameters")
     if np.any(force <= 0):
         raise ValueError("static equilibrium has a strip out of contact: check l0, lk, kb, F0")
     return z[:, :14], z[:, 24], force

@@ -25,7 +25,7 @@ from ..config import EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
 
 
-class _BeamSolver:
+class BeamSolver:
     """Banded factors of S (per support-factor group) and of M (shared)."""
 
     def __init__(self, model, dt):
@@ -53,6 +53,25 @@ class _BeamSolver:
         return cho_solve_banded((self.m_chol, True), load.T).T
 
 
+def imex_step(model, solver, qp, vp, qc, vc, t, dt):
+    """One IMEX Heun/trapezoidal step of every instance (scheme in the module docstring).
+
+    Returns the new (q_p, q̇_p, q_c, q̇_c) and the stage-2 contact dict.
+    """
+    c1 = dynamics.contacts(model, qp, vp, qc, vc, t)
+    a1 = dynamics.pantograph_accelerations(model, qp, vp, c1["F"], c1["fric"], t)
+    l1 = dynamics.beam_contact_load(model, c1)
+    v2 = solver.stage_velocity(qc, vc, model.qc0, l1, dt)
+    qc_new = qc + dt / 2 * (vc + v2)
+    qp2, vp2 = qp + dt * vp, vp + dt * a1
+    c2 = dynamics.contacts(model, qp2, vp2, qc_new, v2, t + dt)
+    a2 = dynamics.pantograph_accelerations(model, qp2, vp2, c2["F"], c2["fric"], t + dt)
+    l2 = dynamics.beam_contact_load(model, c2)
+    qp_new, vp_new = qp + dt / 2 * (vp + vp2), vp + dt / 2 * (a1 + a2)
+    vc_new = v2 + dt / 2 * solver.mass_solve(l2 - l1)
+    return qp_new, vp_new, qc_new, vc_new, c2
+
+
 def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool = False,
                    progress=None, on_chunk=None) -> list:
     """Advance all instances of ``model`` together; returns a list of :class:`Result`.
@@ -63,7 +82,7 @@ def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool 
     config = config or EngineConfig()
     plan = step_plan(model.timeline, config.dt)
     dt, n = plan.dt, model.n_instances
-    solver = _BeamSolver(model, dt)
+    solver = BeamSolver(model, dt)
     qp, vp = model.q_start.copy(), np.zeros_like(model.q_start)
     qc, vc = model.qc_start.copy(), np.zeros_like(model.qc_start)
     qc0 = model.qc0
@@ -84,18 +103,7 @@ def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool 
         snaps.append(qc[:, 0::2].copy())
     for step in range(plan.n_steps):
         t = plan.time(step)
-        c1 = dynamics.contacts(model, qp, vp, qc, vc, t)
-        a1 = dynamics.pantograph_accelerations(model, qp, vp, c1["F"], c1["fric"], t)
-        l1 = dynamics.beam_contact_load(model, c1)
-        v2 = solver.stage_velocity(qc, vc, qc0, l1, dt)
-        qc_new = qc + dt / 2 * (vc + v2)
-        qp2, vp2 = qp + dt * vp, vp + dt * a1
-        c2 = dynamics.contacts(model, qp2, vp2, qc_new, v2, t + dt)
-        a2 = dynamics.pantograph_accelerations(model, qp2, vp2, c2["F"], c2["fric"], t + dt)
-        l2 = dynamics.beam_contact_load(model, c2)
-        qp, vp = qp + dt / 2 * (vp + vp2), vp + dt / 2 * (a1 + a2)
-        vc = v2 + dt / 2 * solver.mass_solve(l2 - l1)
-        qc = qc_new
+        qp, vp, qc, vc, c2 = imex_step(model, solver, qp, vp, qc, vc, t, dt)
         bad = ~dead & (~np.all(np.isfinite(qp), axis=1) | ~np.all(np.isfinite(qc), axis=1)
                        | (np.max(np.abs(c2["F"]), axis=1) > config.divergence_force))
         if np.any(bad):

@@ -1,0 +1,99 @@
+"""Wall-time overhead and file size of archiving a sweep to MCAP (issue 5, item 6).
+
+    python benchmarks/archive_cost.py --engine numpy --n 64 --run-time 0.5
+    python benchmarks/archive_cost.py --engine taichi --n 256 --run-time 2.0
+
+Runs the same ensemble without and with the archive (plain, archived, plain again; the
+better plain run is the baseline, so a first-run compile does not count as archive cost)
+and reports the time spent inside the archive writer separately from the end-to-end
+difference, which is noisy on a shared machine. Engine compile time is reported apart.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from pantotaichi.config import EngineConfig
+from pantotaichi.engines import simulate
+from pantotaichi.io import mcap_io
+from pantotaichi.model import InstanceSpec, Timeline, build_model
+from pantotaichi.sysinfo import system_info
+
+
+def ensemble(n: int, run_time: float, elements_per_span: int):
+    """n instances over 60–140 km/h and n friction seeds, adverse scenario, static start at 3 s."""
+    rng = np.random.default_rng(2026)
+    specs = [InstanceSpec(speed=v / 3.6, scenario="adverse", friction_seed=int(s))
+             for v, s in zip(np.linspace(60, 140, n), rng.integers(0, 2**31, n))]
+    tl = Timeline(t_end=3.0 + run_time, window_start=3.0 + run_time / 2)
+    return build_model(specs, timeline=tl, elements_per_span=elements_per_span)
+
+
+def timed_plain(model, engine, config):
+    t0 = time.perf_counter()
+    res = simulate(model, engine=engine, config=config)
+    return time.perf_counter() - t0, res[0].meta
+
+
+def timed_archived(model, engine, config, path, deflection_every):
+    """End-to-end time and the part spent inside the writer's chunk sink and done marks."""
+    spent = [0.0]
+    sink_of = mcap_io.ArchiveWriter.chunk_sink
+
+    def timed_sink(self, *a, **k):
+        inner = sink_of(self, *a, **k)
+
+        def on_chunk(chunk):
+            t = time.perf_counter()
+            inner(chunk)
+            spent[0] += time.perf_counter() - t
+        return on_chunk
+
+    mcap_io.ArchiveWriter.chunk_sink = timed_sink
+    try:
+        t0 = time.perf_counter()
+        mcap_io.simulate_archived(model, path, engine=engine, config=config, deflection_every=deflection_every)
+        return time.perf_counter() - t0, spent[0]
+    finally:
+        mcap_io.ArchiveWriter.chunk_sink = sink_of
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--engine", default="numpy")
+    ap.add_argument("--n", type=int, default=64, help="instances")
+    ap.add_argument("--run-time", type=float, default=0.5, help="simulated running time per instance [s]")
+    ap.add_argument("--dt", type=float, default=2e-4)
+    ap.add_argument("--snapshot-every", type=int, default=10, help="beam snapshot every n samples")
+    ap.add_argument("--deflection-every", type=int, default=1, help="archive every n-th snapshot")
+    ap.add_argument("--elements-per-span", type=int, default=4)
+    args = ap.parse_args()
+    model = ensemble(args.n, args.run_time, args.elements_per_span)
+    config = EngineConfig(dt=args.dt, snapshot_every=args.snapshot_every, steps_per_launch=1000)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "sweep.mcap"
+        plain1, meta = timed_plain(model, args.engine, config)
+        archived, writer = timed_archived(model, args.engine, config, path, args.deflection_every)
+        plain2, _ = timed_plain(model, args.engine, config)
+        size = path.stat().st_size
+    plain = min(plain1, plain2)
+    inst_s = args.n * (model.timeline.t_end - model.timeline.t_start)
+    out = {"engine": args.engine, "backend": meta.get("backend"), "n_instances": args.n,
+           "simulated_s_per_instance": model.timeline.t_end - model.timeline.t_start, "dt": args.dt,
+           "nodes": model.line.n_dof // 2, "snapshot_every": args.snapshot_every,
+           "deflection_every": args.deflection_every, "compile_s": meta.get("compile_s"),
+           "plain_wall_s": [round(plain1, 3), round(plain2, 3)], "archived_wall_s": round(archived, 3),
+           "writer_s": round(writer, 3), "writer_overhead_pct": round(100 * writer / plain, 1),
+           "end_to_end_overhead_pct": round(100 * (archived - plain) / plain, 1),
+           "file_bytes": size, "bytes_per_instance_second": round(size / inst_s),
+           "machine": system_info()["machine"], "cpu_count": system_info()["cpu_count"]}
+    print(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,178 @@
+"""``pantotaichi run``: simulate one or a few instances, stream to Rerun, archive to MCAP."""
+from __future__ import annotations
+
+import itertools
+from enum import Enum
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+from rich.text import Text
+
+from .common import err_console, guarded, print_json
+
+
+class Viewer(str, Enum):
+    none = "none"
+    save = "save"
+    serve = "serve"
+    spawn = "spawn"
+
+
+class Engine(str, Enum):
+    taichi = "taichi"
+    numpy = "numpy"
+    reference = "reference"
+
+
+class Scenario(str, Enum):
+    baseline = "baseline"
+    adverse = "adverse"
+
+
+class Variant(str, Enum):
+    multibody = "multibody"
+    lumped = "lumped"
+
+
+class Start(str, Enum):
+    static = "static"
+    raise_ = "raise"
+
+
+def build_specs(speeds_kmh, scenario, friction_seeds, height_seeds, design) -> list:
+    """One InstanceSpec per (speed, friction seed, height seed) combination."""
+    from pantotaichi.model import InstanceSpec
+    return [InstanceSpec(speed=v / 3.6, scenario=scenario, friction_seed=fs, height_seed=hs, **design)
+            for v, fs, hs in itertools.product(speeds_kmh, friction_seeds, height_seeds)]
+
+
+def print_indices(results, title: str) -> None:
+    """Primary indices per instance (SPEC §4) as a table on stdout."""
+    t = Table(title=title)
+    for col in ("key", "v [km/h]", "scenario", "status", "η_φ [deg]", "η_σ [N]", "η_U [%]", "mean F_Σ [N]"):
+        t.add_column(Text(col), justify="right")   # Text: "[km/h]" is not rich markup
+    for r in results:
+        ind, spec = r.indices, r.meta.get("spec", {})
+        t.add_row(str(r.meta.get("key", r.meta.get("instance", ""))), f"{spec.get('speed', float('nan')) * 3.6:.1f}",
+                  str(spec.get("scenario", "")), r.status,
+                  *(f"{ind.get(k, float('nan')):.4g}" for k in ("eta_phi", "eta_sigma", "eta_U", "mean")))
+    Console().print(t)
+
+
+def result_json(r) -> dict:
+    return {"key": r.meta.get("key", r.meta.get("instance")), "status": r.status, "spec": r.meta.get("spec"),
+            "indices": r.indices, "meta": {k: v for k, v in r.meta.items() if k != "spec"}}
+
+
+def _simulate(model, engine, config, mcap, logger, progress, deflection_every=1):
+    """Run, archived if ``mcap`` is set; ``logger`` (Rerun) receives every chunk."""
+    from pantotaichi.engines import simulate
+    from pantotaichi.io.mcap_io import simulate_archived
+    if mcap is not None:
+        return simulate_archived(model, mcap, engine=engine, config=config, on_chunk=logger,
+                                 engine_progress=progress, deflection_every=deflection_every)
+    return simulate(model, engine=engine, config=config, progress=progress, on_chunk=logger)
+
+
+def _with_progress(func):
+    """Call ``func(progress)`` under a rich progress bar on stderr, one tick per chunk."""
+    from rich.progress import BarColumn, Progress, TimeElapsedColumn
+    with Progress("[progress.description]{task.description}", BarColumn(), "{task.percentage:>3.0f}%",
+                  TimeElapsedColumn(), console=err_console, transient=True) as bar:
+        task = bar.add_task("simulating", total=None)
+        return func(lambda done, total: bar.update(task, completed=done, total=total))
+
+
+@guarded
+def run(
+    speed: List[float] = typer.Option([120.0], help="running speed [km/h]; repeat for several instances"),
+    scenario: Scenario = typer.Option(Scenario.baseline, case_sensitive=False, help="baseline | adverse (SPEC §3)"),
+    friction_seed: List[int] = typer.Option([2026], help="friction field seed; repeatable"),
+    height_seed: List[int] = typer.Option([2026], help="support-height seed; repeatable"),
+    l0: Optional[float] = typer.Option(None, help="strip half-spacing l0 [m]"),
+    lk: Optional[float] = typer.Option(None, help="spring-box length lk [m]"),
+    kb: Optional[float] = typer.Option(None, help="spring-box stiffness kb [N/m]"),
+    cb: Optional[float] = typer.Option(None, help="spring-box damping cb [N s/m]"),
+    F0: Optional[float] = typer.Option(None, "--F0", help="spring-box preload F0 [N]"),
+    variant: Variant = typer.Option(Variant.multibody, case_sensitive=False),
+    engine: Engine = typer.Option(Engine.taichi, case_sensitive=False),
+    dt: float = typer.Option(1e-4, help="time step [s] (ensemble engines)"),
+    t_end: float = typer.Option(5.0, help="end of the run [s]"),
+    window_start: float = typer.Option(3.2, help="start of the statistics window [s]"),
+    start: Start = typer.Option(Start.static, case_sensitive=False, help="static | raise"),
+    elements_per_span: int = typer.Option(4),
+    snapshot_every: int = typer.Option(10, help="beam snapshot every n output samples (0: none)"),
+    viewer: Viewer = typer.Option(Viewer.none, case_sensitive=False, help="Rerun sink"),
+    rrd: Optional[Path] = typer.Option(None, help=".rrd path (implies --viewer save); default recordings/<id>.rrd"),
+    log_instances: Optional[str] = typer.Option(None, help="instances to stream to Rerun, e.g. 0,3,7 or all"),
+    mcap: Optional[Path] = typer.Option(None, help="write an MCAP archive here"),
+    deflection_every: int = typer.Option(1, help="archive every n-th beam snapshot"),
+    json_out: bool = typer.Option(False, "--json", help="print a JSON object"),
+):
+    """Simulate one instance (or the product of repeated --speed/--*-seed values)."""
+    from pantotaichi.config import EngineConfig
+    from pantotaichi.engines.common import step_plan
+    from pantotaichi.io.paths import check_writable
+    from pantotaichi.io.rerun_io import RerunLogger, parse_instances
+    from pantotaichi.model import Timeline, build_model
+    design = {k: v for k, v in dict(l0=l0, lk=lk, kb=kb, cb=cb, F0=F0).items() if v is not None}
+    specs = build_specs(speed, scenario.value, friction_seed, height_seed, design)
+    timeline = Timeline(t_end=t_end, window_start=window_start, start=start.value)
+    timeline.validate()
+    mode = Viewer.save.value if rrd is not None and viewer == Viewer.none else viewer.value
+    keys = parse_instances(log_instances, len(specs))
+    if deflection_every < 1:
+        raise ValueError(f"--deflection-every must be ≥ 1, got {deflection_every}")
+    for path in (mcap, rrd):   # fail before any simulation (and before any file is created)
+        if path is not None:
+            check_writable(path)
+    config = EngineConfig(dt=dt, snapshot_every=snapshot_every)
+    if engine != Engine.reference:
+        step_plan(timeline, dt)   # a dt that does not divide the output interval fails now
+    model = build_model(specs, variant=variant.value, elements_per_span=elements_per_span, timeline=timeline)
+    logger = RerunLogger(model, mode, rrd_path=rrd, keys=keys) if mode != "none" else None
+    results = _execute(model, engine.value, config, mcap, logger, deflection_every)
+    _report(results, logger, mcap, json_out)
+
+
+def _execute(model, engine, config, mcap, logger, deflection_every):
+    """Simulate; Ctrl-C keeps what was recorded (exit 130), other errors drop the .rrd."""
+    try:
+        results = _with_progress(lambda p: _simulate(model, engine, config, mcap, logger, p, deflection_every))
+    except KeyboardInterrupt:
+        if logger is not None:
+            logger.close()
+        err_console.print("interrupted" + (f": {mcap} keeps every finished instance" if mcap else ""),
+                          markup=False, highlight=False)
+        raise typer.Exit(code=130)
+    except BaseException:
+        if logger is not None:
+            logger.abort()
+        raise
+    if logger is not None:
+        logger.close()
+    return results
+
+
+def _report(results, logger, mcap, json_out: bool) -> None:
+    files = {"mcap": str(mcap) if mcap else None,
+             "rrd": str(logger.rrd_path) if logger is not None and logger.rrd_path else None,
+             "grpc": logger.url if logger is not None else None}
+    if json_out:
+        print_json({"instances": [result_json(r) for r in results], "files": files})
+    else:
+        print_indices(results, "pantotaichi run")
+    for name, value in files.items():
+        if value:
+            err_console.print(f"{name}: {value}", markup=False, highlight=False)
+    if logger is not None and logger.mode == "serve":
+        err_console.print("serving the recording; Ctrl-C to stop")
+        try:
+            import time
+            while True:
+                time.sleep(1.0)
+        except KeyboardInterrupt:
+            pass

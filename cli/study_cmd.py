@@ -1,0 +1,200 @@
+"""``pantotaichi study …`` and ``pantotaichi reproduce``: the paper's studies (SPEC §5).
+
+Thin edge (STYLE): every command maps its options onto a
+:class:`~pantotaichi.studies.runner.StudyConfig` and calls one library function of
+``pantotaichi.studies``; ``--json`` prints its result on stdout, progress goes to stderr.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .common import err_console, guarded, print_json
+
+study_app = typer.Typer(no_args_is_help=True, add_completion=False,
+                        help="The paper's studies, each as ensemble launches (SPEC §5).")
+
+ENGINE = typer.Option("taichi", "--engine", help="taichi | numpy | reference")
+QUICK = typer.Option(False, "--quick", help="short protocol: run 3.0–3.6 s, dt 0.2 ms")
+DT = typer.Option(None, "--dt", help="engine time step [s] (default: engine default, 0.2 ms with --quick)")
+T_END = typer.Option(None, "--t-end", help="end of the simulation [s] (default 5.0, 3.6 with --quick)")
+JSON = typer.Option(False, "--json", help="print a JSON object on stdout")
+R_OPT = typer.Option(None, "--r", help="optimised change ratios 'l0,lk,kb,cb' (default: run the optimisation)")
+
+
+def _config(engine: str, quick: bool, dt: Optional[float], t_end: Optional[float], **kw):
+    from dataclasses import replace
+    from pantotaichi.studies.runner import StudyConfig, quick_config
+    cfg = quick_config(engine, **kw) if quick else StudyConfig(engine=engine, **kw)
+    if dt is not None:
+        cfg = cfg.with_(engine_config=replace(cfg.engine_config, dt=dt))
+    if t_end is not None:
+        cfg = cfg.with_(timeline=replace(cfg.timeline, t_end=t_end))
+    cfg.timeline.validate()
+    return cfg
+
+
+def _log(msg: str) -> None:
+    err_console.print(msg, markup=False, highlight=False)
+
+
+def _r_vector(cfg, text: Optional[str]) -> tuple:
+    """Parse ``--r`` or run the optimisation to get it."""
+    if text is None:
+        from pantotaichi.studies.optimisation import run_optimisation
+        _log("no --r given: running the optimisation first")
+        r = run_optimisation(cfg)["summary"]["r"]
+        return tuple(r[k] for k in ("l0", "lk", "kb", "cb"))
+    parts = [float(v) for v in text.split(",")]
+    if len(parts) != 4 or any(abs(v) > 0.30 + 1e-12 for v in parts):
+        raise ValueError("--r needs four comma-separated ratios in [-0.30, 0.30] (l0,lk,kb,cb)")
+    return tuple(parts)
+
+
+def _emit(data: dict, json_out: bool, lines) -> None:
+    if json_out:
+        print_json(data)
+    else:
+        for line in lines(data):
+            typer.echo(line)
+
+
+def _fmt_idx(d: dict) -> str:
+    return f"η_φ {d['eta_phi']:.3f}°  η_σ {d['eta_sigma']:.2f} N  η_U {d['eta_U']:.2f} %"
+
+
+@study_app.command("response")
+@guarded
+def response(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+             t_end: Optional[float] = T_END, json_out: bool = JSON):
+    """Baseline vs adverse at 120 km/h: max/min/mean/std of the total force (Table 2)."""
+    from pantotaichi.studies.response import run_response
+    out = run_response(_config(engine, quick, dt, t_end))
+    data = {"table2": out["table2"], "config": out["config"]}
+    _emit(data, json_out, lambda d: [f"{c}: " + "  ".join(f"{k} {d['table2'][c][k]:.2f} N"
+                                                           for k in ("max", "min", "mean", "std"))
+                                     for c in ("baseline", "adverse")])
+
+
+@study_app.command("convergence")
+@guarded
+def convergence(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+                t_end: Optional[float] = T_END, json_out: bool = JSON):
+    """4 vs 8 elements per span and dt vs dt/2 (Table 3)."""
+    from pantotaichi.studies.response import run_convergence
+    out = run_convergence(_config(engine, quick, dt, t_end))
+    _emit(out, json_out, lambda d: [f"{r['elements_per_span']} el/span, dt {r['dt_ms']:.3f} ms: {_fmt_idx(r)}"
+                                    for r in d["table3"]] + [f"max |change| {d['max_abs_change_pct']:.3f} %"])
+
+
+@study_app.command("sensitivity")
+@guarded
+def sensitivity(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+                t_end: Optional[float] = T_END, json_out: bool = JSON,
+                no_f0: bool = typer.Option(False, "--no-f0", help="leave out the F0 ±30 % check")):
+    """One-factor-at-a-time l0, lk, kb, cb at ±10/20/30 % as one ensemble (§4.1)."""
+    from pantotaichi.studies.sensitivity import run_sensitivity
+    out = run_sensitivity(_config(engine, quick, dt, t_end), include_f0=not no_f0)
+    data = {k: v for k, v in out.items() if k != "cases"}
+    _emit(data, json_out, lambda d: [f"{p}: trends " + "  ".join(f"{k} {d['trend'][p][k]:+.3f}"
+                                                                 for k in ("eta_phi", "eta_sigma", "eta_U"))
+                                     for p in d["params"]] +
+          [f"ranking {k}: {' > '.join(v)}" for k, v in d["ranking"].items()])
+
+
+@study_app.command("optimise")
+@guarded
+def optimise(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+             t_end: Optional[float] = T_END, json_out: bool = JSON,
+             weights: str = typer.Option("W1", "--weights", help="W1 | W2 | W3 (Table 7)")):
+    """Coordinate search over l0, lk, kb, cb (§4.2; Tables 4–5)."""
+    from pantotaichi.studies.objective import Weights
+    from pantotaichi.studies.optimisation import run_optimisation
+    out = run_optimisation(_config(engine, quick, dt, t_end), Weights.named(weights))["summary"]
+    _emit(out, json_out, lambda d: [f"r: " + "  ".join(f"{k} {v:+.3f}" for k, v in d["r"].items()),
+                                    f"J {d['J0']:.4f} → {d['J']:.4f} ({d['J_reduction_pct']:.2f} %)",
+                                    "before: " + _fmt_idx(d["table5"]["before"]),
+                                    "after:  " + _fmt_idx(d["table5"]["after"])])
+
+
+@study_app.command("robustness")
+@guarded
+def robustness(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+               t_end: Optional[float] = T_END, json_out: bool = JSON, r: Optional[str] = R_OPT):
+    """Friction seeds with +10 % ranking, weight sets, cross-condition (Tables 6–8)."""
+    from pantotaichi.studies.objective import Weights
+    from pantotaichi.studies.optimisation import DesignEvaluator
+    from pantotaichi.studies.robustness import run_cross_condition, run_seeds, weights_table
+    cfg = _config(engine, quick, dt, t_end)
+    r_opt = _r_vector(cfg, r)
+    ev = DesignEvaluator(cfg, Weights())
+    ev.simulate([(0.0,) * 4, r_opt])
+    data = {"r": list(r_opt), "table6": run_seeds(cfg, r_opt),
+            "table7": weights_table(ev.results[(0.0,) * 4].indices, ev.results[r_opt].indices),
+            "table8": run_cross_condition(cfg, r_opt)}
+    _emit(data, json_out, lambda d: [f"{k}: improvement {v['improvement_range'][0]:.2f}–{v['improvement_range'][1]:.2f} %"
+                                     for k, v in d["table6"]["summary"].items()] +
+          [f"{n}: J reduction {v['reduction_pct']:.2f} %" for n, v in d["table7"].items()])
+
+
+@study_app.command("montecarlo")
+@guarded
+def montecarlo(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+               t_end: Optional[float] = T_END, json_out: bool = JSON, r: Optional[str] = R_OPT,
+               n: int = typer.Option(1000, "--n", min=2, help="number of friction/support realisations"),
+               seed: int = typer.Option(2026, "--seed", help="master seed of the realisations"),
+               out: Optional[Path] = typer.Option(None, "--out", help="write the full result (JSON) here")):
+    """Beyond the paper: improvement distributions over n random realisations."""
+    from pantotaichi.studies.montecarlo import run_monte_carlo
+    cfg = _config(engine, quick, dt, t_end)
+    res = run_monte_carlo(cfg, _r_vector(cfg, r), n, seed)
+    _write(out, res)
+    data = {k: v for k, v in res.items() if k not in ("improvements_pct", "seeds")}
+    _emit(data, json_out, lambda d: [f"{k}: mean {v['mean']:.2f} %, 95 % range {v['p2_5']:.2f}…{v['p97_5']:.2f} %, "
+                                     f"P(better) {v['p_better']:.3f}" for k, v in d["improvement"].items()] +
+          [f"P(all three better) {d['p_all_better']:.3f}"])
+
+
+@study_app.command("scan")
+@guarded
+def scan(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+         t_end: Optional[float] = T_END, json_out: bool = JSON, r: Optional[str] = R_OPT,
+         n: int = typer.Option(10000, "--n", min=2, help="number of designs in the ±30 % box"),
+         method: str = typer.Option("sobol", "--method", help="sobol | grid"),
+         out: Optional[Path] = typer.Option(None, "--out", help="write every design's result (JSON) here")):
+    """Beyond the paper: dense scan of the design box, best design and Pareto front."""
+    from pantotaichi.studies.montecarlo import run_scan
+    cfg = _config(engine, quick, dt, t_end)
+    res = run_scan(cfg, _r_vector(cfg, r), n, method)
+    _write(out, res)
+    data = {k: v for k, v in res.items() if k not in ("r", "J", "feasible", "eta")}
+    _emit(data, json_out, lambda d: [f"{d['n_feasible']} of {d['n_designs']} designs feasible",
+                                     f"search J {d['J_search']:.4f}; best scanned {d['best']}",
+                                     f"search is best: {d['search_is_best']}; Pareto front {len(d['pareto'])} designs"])
+
+
+def _write(path: Optional[Path], obj) -> None:
+    if path is not None:
+        from pantotaichi.studies.reproduce import _jsonable
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(_jsonable(obj), indent=1), encoding="utf-8")
+
+
+REPRODUCE_KEYS = ("table2", "table4", "table5", "table7", "table8", "sensitivity_ranking", "config",
+                  "step_wall_s", "wall_s", "report")
+
+
+@guarded
+def reproduce(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+              t_end: Optional[float] = T_END, json_out: bool = JSON,
+              out: Path = typer.Option(Path("reproduction"), "--out", help="report folder"),
+              figures: bool = typer.Option(True, "--figures/--no-figures", help="draw the PNG figures")):
+    """Every study of the paper end to end; writes OUT/report.md, summary.json, figures."""
+    from pantotaichi.studies.reproduce import reproduce as run
+    summary = run(_config(engine, quick, dt, t_end), out_dir=out, figures=figures, log=_log)
+    data = {k: summary[k] for k in REPRODUCE_KEYS if k in summary}
+    data["table6"] = summary["table6"]["summary"]
+    _emit(data, json_out, lambda d: [f"report: {d['report']}", f"wall: {d['wall_s']:.1f} s"])

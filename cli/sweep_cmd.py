@@ -1,0 +1,133 @@
+"""``pantotaichi sweep``: ensemble sweeps from ``--set`` grids/lists or a TOML file.
+
+Thin edge (STYLE): parsing, checks and execution are in ``pantotaichi.sweep`` /
+``pantotaichi.sweep_run`` / ``pantotaichi.sweep_io``; this module maps options onto them,
+prints the table on stdout and the progress bar on stderr.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from .common import err_console, guarded
+
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, the shell convention for Ctrl-C
+
+_TABLE_INDICES = (("eta_phi", "η_φ [deg]", "{:.3f}"), ("eta_sigma", "η_σ [N]", "{:.2f}"),
+                  ("eta_U", "η_U [%]", "{:.2f}"), ("mean", "mean [N]", "{:.1f}"),
+                  ("std", "std [N]", "{:.2f}"), ("max", "max [N]", "{:.1f}"), ("min", "min [N]", "{:.1f}"))
+
+
+def _open_sinks(plan, csv_path, json_path, json_stdout):
+    """Open every output before simulating: an unwritable path fails now, with nothing run."""
+    from pantotaichi.sweep_io import CsvSink, JsonSink, Sinks
+    paths = [Path(p).resolve() for p in (csv_path, json_path) if p is not None]
+    if len(set(paths)) < len(paths):
+        raise ValueError("--csv and --json-out name the same file")
+    sinks = Sinks()
+    if csv_path is not None:
+        sinks.add(CsvSink, csv_path)
+    if json_path is not None:
+        sinks.add(JsonSink, plan.describe(), path=json_path)
+    if json_stdout:
+        sinks.add(JsonSink, plan.describe(), stream=sys.stdout)
+    return sinks
+
+
+def _run_with_progress(plan, sinks, show: bool, preview_rows: int):
+    """Run the sweep with a rich progress bar on stderr, advanced per block of steps."""
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                               TimeElapsedColumn, TimeRemainingColumn)
+    from pantotaichi.sweep_run import run_sweep
+    if not show:
+        return run_sweep(plan, sinks, None, preview_rows)
+    columns = (TextColumn(f"sweep {plan.n_instances} instances"), BarColumn(),
+               TextColumn("{task.percentage:>5.1f} %"), TimeElapsedColumn(), TextColumn("ETA"),
+               TimeRemainingColumn())
+    with Progress(*columns, console=Console(stderr=True), transient=False) as bar:
+        task = bar.add_task("sweep", total=1.0)
+
+        def tick(done, total):
+            bar.update(task, completed=done, total=total)
+
+        return run_sweep(plan, sinks, tick, preview_rows)
+
+
+def _print_table(plan, outcome) -> None:
+    """Indices of the first instances (user units); the files hold every row."""
+    table = Table(title=f"sweep: {outcome.n_done} of {outcome.n_total} instances "
+                        f"({outcome.n_diverged} diverged)")
+    axes = list(plan.axes)
+    table.add_column("#", justify="right")
+    for name in axes:
+        table.add_column("speed [km/h]" if name == "speed" else name, justify="right")
+    table.add_column("status")
+    for _, title, _ in _TABLE_INDICES:
+        table.add_column(title, justify="right")
+    for row in outcome.preview:
+        cells = [str(row["instance"])]
+        cells += [_fmt(row["speed_kmh" if n == "speed" else n]) for n in axes]
+        cells.append(row["status"])
+        cells += [fmt.format(row[k]) if row[k] == row[k] else "nan" for k, _, fmt in _TABLE_INDICES]
+        table.add_row(*cells)
+    Console().print(table)
+    if outcome.n_done > len(outcome.preview):
+        Console().print(f"… {outcome.n_done - len(outcome.preview)} more rows (write them with --csv / --json-out)")
+
+
+def _fmt(value) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+@guarded
+def sweep(
+    set_: List[str] = typer.Option([], "--set", "-s", metavar="NAME=SPEC",
+                                   help="sweep axis: NAME=START:STOP:NUM (grid, NUM points) or NAME=v1,v2 (list); "
+                                        "repeatable; speed in km/h"),
+    file: Optional[Path] = typer.Option(None, "--file", "-f", help="TOML sweep file (tables sweep, run, params.*)"),
+    param: List[str] = typer.Option([], "--param", metavar="SECTION.FIELD=VALUE",
+                                    help="physical parameter override, e.g. line.lead_spans=3"),
+    engine: Optional[str] = typer.Option(None, help="taichi | numpy | reference \\[default: taichi]"),
+    backend: Optional[str] = typer.Option(None, help="taichi backend: cpu | gpu | cuda | vulkan | metal | auto"),
+    precision: Optional[str] = typer.Option(None, help="f64 | f32 (f32: taichi only)"),
+    dt: Optional[float] = typer.Option(None, help="time step \\[s], must divide 1 ms \\[default: 1e-4]"),
+    elements_per_span: Optional[int] = typer.Option(None, help="beam elements per 8 m span \\[default: 4]"),
+    t_end: Optional[float] = typer.Option(None, help="end of the run \\[s] (running starts at 3 s) \\[default: 5]"),
+    window_start: Optional[float] = typer.Option(None, help="statistics window start \\[s] "
+                                                            "\\[default: min(3.2, (3 + t_end)/2)]"),
+    start: Optional[str] = typer.Option(None, help="static | raise \\[default: static]"),
+    variant: Optional[str] = typer.Option(None, help="multibody | lumped \\[default: multibody]"),
+    chunk_size: Optional[int] = typer.Option(None, help="instances per chunk (bounds memory) \\[default: 256]"),
+    csv: Optional[Path] = typer.Option(None, "--csv", help="write one CSV row per instance"),
+    json_out: Optional[Path] = typer.Option(None, "--json-out", help="write a JSON document"),
+    json_stdout: bool = typer.Option(False, "--json", help="print the JSON document on stdout (no table)"),
+    rows: int = typer.Option(50, help="instances shown in the table"),
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="progress bar on stderr"),
+):
+    """Run an ensemble sweep; print indices per instance, write CSV/JSON."""
+    from pantotaichi.sweep import make_plan
+    settings = {"engine": engine, "backend": backend, "precision": precision, "dt": dt,
+                "elements_per_span": elements_per_span, "t_end": t_end, "window_start": window_start,
+                "start": start, "variant": variant, "chunk_size": chunk_size}
+    plan = make_plan(set_, file, settings, param)
+    sinks = _open_sinks(plan, csv, json_out, json_stdout)
+    try:
+        outcome = _run_with_progress(plan, sinks, progress, rows)
+    except BaseException:
+        sinks.abort()
+        raise
+    sinks.finish(outcome.summary())
+    if not json_stdout:
+        _print_table(plan, outcome)
+    for label, path in (("csv", csv), ("json", json_out)):
+        if path is not None:
+            err_console.print(f"wrote {label}: {path}", markup=False, highlight=False, soft_wrap=True)
+    if outcome.interrupted:
+        err_console.print(f"interrupted: kept {outcome.n_done} of {outcome.n_total} instances "
+                          f"({outcome.n_chunks} finished chunks)", markup=False, highlight=False, soft_wrap=True)
+        raise typer.Exit(code=EXIT_INTERRUPTED)

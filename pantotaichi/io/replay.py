@@ -1,0 +1,151 @@
+"""Read an MCAP archive (see :mod:`pantotaichi.io.mcap_io`) back into Result objects.
+
+The archive is read record by record with ``mcap``'s stream reader rather than through the
+summary index, so a truncated or corrupted file still yields everything before the damage.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from mcap.exceptions import EndOfFile, InvalidMagic
+from mcap.records import Channel, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+
+from ..result import Result, diverged_result
+from . import cdr
+
+
+class ArchiveError(ValueError):
+    """A missing, foreign, truncated or corrupted archive (one-line message)."""
+
+
+@dataclass
+class _Scan:
+    """Raw content of an archive, grouped by instance key."""
+
+    header: dict = field(default_factory=dict)
+    instances: dict = field(default_factory=dict)   # key -> instance metadata
+    contact: dict = field(default_factory=dict)     # key -> [CDR payload]
+    deflection: dict = field(default_factory=dict)
+    done: dict = field(default_factory=dict)        # key -> done message
+    summary: dict | None = None
+    problem: str | None = None
+
+
+def _loads(data: dict) -> dict:
+    return {k: json.loads(v) for k, v in data.items()}
+
+
+def _dispatch(scan: _Scan, record, channels: dict) -> None:
+    if isinstance(record, Channel):
+        channels[record.id] = record.topic
+    elif isinstance(record, Message):
+        name = channels.get(record.channel_id, "")
+        parts = name.strip("/").split("/")
+        if len(parts) != 2 or not parts[0].startswith("instance_"):
+            return   # a foreign channel: not ours to interpret
+        key, kind = int(parts[0][len("instance_"):]), parts[1]
+        if kind == "done":
+            scan.done[key] = json.loads(record.data)
+        elif kind in ("contact", "deflection"):
+            getattr(scan, kind).setdefault(key, []).append(record.data)
+    elif isinstance(record, Metadata):
+        if record.name == "pantotaichi":
+            scan.header = _loads(record.metadata)
+        elif record.name == "instance":
+            meta = _loads(record.metadata)
+            scan.instances[int(meta["key"])] = meta
+        elif record.name == "summary":
+            scan.summary = _loads(record.metadata)
+
+
+def scan_archive(path) -> _Scan:
+    """Every record up to the end of the file or to the first damaged one."""
+    path = Path(path)
+    if not path.is_file():
+        raise ArchiveError(f"{path}: no such file")
+    scan, channels = _Scan(), {}
+    with open(path, "rb") as f:
+        try:
+            for record in StreamReader(f, validate_crcs=True).records:
+                if not isinstance(record, Schema):
+                    _dispatch(scan, record, channels)
+        except InvalidMagic:
+            raise ArchiveError(f"{path}: not an MCAP file") from None
+        except EndOfFile:
+            scan.problem = f"{path}: truncated after {f.tell()} bytes"
+        # Any other failure inside a record (bad CRC, zstd frame, JSON, lengths) means the
+        # bytes are damaged; what was read before it is still good.
+        except Exception as exc:  # noqa: BLE001
+            scan.problem = f"{path}: corrupted near byte {f.tell()} ({type(exc).__name__}: {exc})"
+    if not scan.header:
+        raise ArchiveError(scan.problem or f"{path}: no pantotaichi header (not a pantotaichi archive)")
+    if scan.problem is None and scan.summary is None:
+        scan.problem = f"{path}: the file ends without its summary (writer did not finish)"
+    return scan
+
+
+def _restore_nan(indices: dict) -> dict:
+    """JSON stored NaN as null; scalar indices are floats again."""
+    return {k: (math.nan if v is None else v) for k, v in indices.items()}
+
+
+def _rebuild(scan: _Scan, key: int, finished: bool) -> Result:
+    """Result of one instance from its raw messages."""
+    inst = scan.instances.get(key, {})
+    k = int(inst.get("n_contacts", 2))
+    node_x = np.asarray(inst.get("node_x", []), np.float64)
+    done = scan.done.get(key, {})
+    meta = dict(done.get("meta") or {"spec": inst.get("spec", {})}, key=key)
+    if finished and done.get("status") == "diverged":
+        return diverged_result(meta, meta.get("divergence", "diverged"), k, len(node_x))
+    h = cdr.decode_contact(scan.contact.get(key, []), k)
+    snap_t, snaps = cdr.decode_deflection(scan.deflection.get(key, []))
+    snaps = np.empty((0, len(node_x))) if snaps is None else snaps
+    r = Result(h["t"], h["strip_force"], h["pitch"], h["strip_height"], h["contact_position"],
+               h["friction"], snap_t, snaps, node_x, meta=meta, status="ok" if finished else "partial")
+    if finished:
+        if len(r.t) != done.get("n_samples", len(r.t)):
+            raise ArchiveError(f"instance {key}: {len(r.t)} samples, the done mark says {done['n_samples']}")
+        r.indices = _restore_nan(done.get("indices", {}))
+    else:
+        tl = scan.header.get("timeline", {})
+        if len(r.t) > 1 and r.t[-1] > tl.get("window_start", math.inf):
+            r.compute_indices(tl["window_start"], tl["sample_rate"])   # indices of the part recovered
+    return r
+
+
+def read_archive(path, *, strict: bool = False, include_partial: bool = False):
+    """``(metadata, results)`` of an archive; results of finished instances, ordered by key.
+
+    ``metadata`` holds the header (version, engine, params, timeline, ...) plus
+    ``archive``: ``complete``, ``problem``, ``finished`` and ``unfinished`` keys,
+    ``interrupted``. A damaged file raises :class:`ArchiveError` if ``strict``; otherwise
+    it returns what was recovered (``complete`` False, ``problem`` set).
+    ``include_partial`` adds unfinished instances (status ``"partial"``).
+    """
+    scan = scan_archive(path)
+    if strict and scan.problem:
+        raise ArchiveError(f"{scan.problem}; {len(scan.done)} finished instance(s) recoverable")
+    finished = sorted(scan.done)
+    unfinished = sorted(set(scan.contact) - set(scan.done))
+    results = [_rebuild(scan, key, True) for key in finished]
+    if include_partial:
+        results += [_rebuild(scan, key, False) for key in unfinished]
+    meta = dict(scan.header)
+    meta["archive"] = {"path": str(path), "complete": scan.problem is None, "problem": scan.problem,
+                       "finished": finished, "unfinished": unfinished,
+                       "interrupted": bool((scan.summary or {}).get("interrupted", False))}
+    meta["backends_used"] = sorted({str(r.meta.get("backend")) for r in results if "backend" in r.meta})
+    meta["instances"] = {key: scan.instances[key].get("spec") for key in sorted(scan.instances)}
+    return meta, results
+
+
+def finished_instances(path) -> dict:
+    """``{key: spec dict}`` of the instances an archive holds as finished (for resuming)."""
+    scan = scan_archive(path)
+    return {key: scan.instances.get(key, {}).get("spec") for key in sorted(scan.done)}

@@ -1,0 +1,156 @@
+"""Markdown report of the reproduction: every table beside the paper's (``paper_data``).
+
+Relative difference = (ours − paper)/|paper| [%]; for a paper value of 0 the absolute
+difference is shown instead. The text states only what the numbers say; directions that
+disagree with the paper are flagged in the "Directions" section, computed, not written.
+"""
+from __future__ import annotations
+
+import math
+
+from . import paper_data as pd
+from .objective import INDEX_KEYS
+
+NAMES = {"eta_phi": "η_φ [deg]", "eta_sigma": "η_σ [N]", "eta_U": "η_U [%]"}
+
+
+def rel_diff(ours, paper) -> str:
+    if ours is None or paper is None or not math.isfinite(ours):
+        return "–"
+    if paper == 0:
+        return f"Δ {ours - paper:+.3g}"
+    return f"{100 * (ours - paper) / abs(paper):+.1f} %"
+
+
+def _f(v, fmt=".3f") -> str:
+    return "–" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)
+
+
+def _table(header, rows) -> list:
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return out + [""]
+
+
+def table2_md(t2: dict) -> list:
+    rows = []
+    for case in ("baseline", "adverse"):
+        for k in ("max", "min", "mean", "std"):
+            ours, paper = t2[case][k], pd.TABLE2[case][k]
+            rows.append([case, k, _f(ours, ".2f"), _f(paper, ".2f"), rel_diff(ours, paper)])
+    return ["## Table 2 — baseline vs adverse, 120 km/h (total contact force [N])", ""] + \
+        _table(["case", "statistic", "ours", "paper", "rel. diff"], rows)
+
+
+def table3_md(t3: dict) -> list:
+    rows = [[r["elements_per_span"], _f(r["dt_ms"], ".3f"), *(_f(r[k], ".4f") for k in INDEX_KEYS),
+             *(_f(r["change_vs_finest_pct"][k], "+.2f") for k in INDEX_KEYS)] for r in t3["table3"]]
+    paper = [[r["elements_per_span"], r["max_step_ms"], r["eta_phi"], r["eta_sigma"], r["eta_U"]]
+             for r in pd.TABLE3]
+    return ["## Table 3 — convergence (adverse, 120 km/h)", "",
+            "Ours (dt is the fixed engine step; the paper halves ode15s's max step):", ""] + \
+        _table(["el./span", "dt [ms]", *NAMES.values(), *(f"Δ{k} vs finest [%]" for k in NAMES)], rows) + \
+        [f"Largest change vs the finest run: {t3['max_abs_change_pct']:.3f} % (paper: ≤ 1.2 %).", "",
+         "Paper:", ""] + _table(["el./span", "max step [ms]", *NAMES.values()], paper)
+
+
+def sensitivity_md(s: dict) -> list:
+    rows = [[p, *(_f(s["trend"][p][k], "+.4f") for k in INDEX_KEYS)] for p in s["params"]]
+    rank = [[NAMES[k], " > ".join(s["ranking"][k]), pd.SENSITIVITY_RANKING[k]] for k in INDEX_KEYS]
+    out = ["## §4.1 — one-factor sensitivity (adverse, 120 km/h)", "",
+           "Mean trend = least-squares slope through the origin of the index change [%] against "
+           "the parameter change [%] over ±10/20/30 % (an elasticity).", ""] + \
+        _table(["parameter", *(f"trend {v.split()[0]} [%/%]" for v in NAMES.values())], rows) + \
+        _table(["index", "our ranking by |trend|", "paper's first (Fig 18, +10 %)"], rank)
+    if "f0_check" in s:
+        m = s["f0_check"]["max_abs_pct"]
+        out += [f"F0 ±30 % check, largest |change|: η_φ {m['eta_phi']:.2f} %, η_σ {m['eta_sigma']:.2f} %, "
+                f"η_U {m['eta_U']:.2f} % (paper: 0.40 %, 0.04 %, 0.31 %).", ""]
+    if s.get("diverged"):
+        out += [f"Diverged perturbations (excluded): {s['diverged']}", ""]
+    return out
+
+
+def optimisation_md(o: dict) -> list:
+    t4, t5 = o["table4"], o["table5"]
+    rows4 = [[k, _f(t4[k]["baseline"], ".4g"), _f(100 * t4[k]["r"], "+.1f"),
+              _f(100 * pd.TABLE4["r"][k], "+.1f"), _f(t4[k]["optimised"], ".4g")] for k in t4]
+    rows5 = []
+    for k in INDEX_KEYS:
+        rows5.append([NAMES[k], _f(t5["before"][k]), _f(pd.TABLE5["before"][k]), _f(t5["after"][k]),
+                      _f(pd.TABLE5["after"][k]), _f(t5["improvement_pct"][k], ".2f"),
+                      _f(pd.TABLE5["improvement_pct"][k], ".2f")])
+    for k, pk in (("pearson_pitch_diff", "pearson"), ("xcorr_max", "xcorr"), ("xcorr_lag", "xcorr_lag")):
+        rows5.append([k, _f(t5[f"{k}_before"]), _f(pd.TABLE5[f"{pk}_before"]), _f(t5[f"{k}_after"]),
+                      _f(pd.TABLE5[f"{pk}_after"]), "", ""])
+    return ["## Tables 4–5 — coordinate-search optimisation", "",
+            f"J0 = {o['J0']:.4f} → J = {o['J']:.4f} ({o['J_reduction_pct']:.2f} % lower), "
+            f"{len(o['search']['history'])} passes, {o['n_simulated']} designs simulated in {o['launches']} launches.", ""] + \
+        _table(["variable", "baseline", "r ours [%]", "r paper [%]", "optimised"], rows4) + \
+        _table(["index", "before", "paper", "after", "paper", "improvement [%]", "paper"], rows5)
+
+
+def robustness_md(rob: dict, t7: dict, t8: dict) -> list:
+    rows6 = []
+    for k in INDEX_KEYS:
+        s = rob["summary"][k]
+        pr = pd.TABLE6["improvement_range_pct"][k]
+        rows6.append([NAMES[k], "%.3f ± %.3f" % s["baseline_mean_sd"], "%.3f ± %.3f" % s["optimised_mean_sd"],
+                      f"{s['improvement_range'][0]:.2f}–{s['improvement_range'][1]:.2f}", f"{pr[0]:.2f}–{pr[1]:.2f}"])
+    cnt = rob["first_ranked_counts"]
+    rows18 = [[NAMES[k], ", ".join(f"{p}: {n}" for p, n in cnt[k]["first"].items()),
+               " > ".join(cnt[k]["modal_order"]) + f" ({cnt[k]['modal_order_count']}/{len(rob['seeds'])})",
+               pd.SENSITIVITY_RANKING[k]] for k in INDEX_KEYS]
+    rows7 = [[n, str(t7[n]["w"]), _f(t7[n]["J_opt"]), _f(pd.TABLE7[n]["J_opt"]), _f(t7[n]["reduction_pct"], ".2f"),
+              _f(pd.TABLE7[n]["reduction_pct"], ".2f")] for n in t7]
+    rows8 = [[c, NAMES[k], _f(t8[c][k]["before"]), _f(pd.TABLE8[c][k][0]), _f(t8[c][k]["after"]),
+              _f(pd.TABLE8[c][k][1]), _f(t8[c][k]["change_pct"], "+.2f"), _f(pd.TABLE8[c][k][2], "+.2f")]
+             for c in t8 for k in INDEX_KEYS]
+    return ["## Table 6 — friction seeds (support heights fixed)", ""] + \
+        _table(["index", "baseline mean ± sd", "optimised mean ± sd", "improvement range [%]", "paper"], rows6) + \
+        ["### Fig 18 — +10 % ranking per seed", ""] + \
+        _table(["index", "seeds ranking first", "most common order", "paper's first"], rows18) + \
+        ["## Table 7 — weight sets (fixed optimised design)", ""] + \
+        _table(["set", "w", "J_opt", "paper", "reduction [%]", "paper"], rows7) + \
+        ["## Table 8 — cross-condition (not re-tuned)", ""] + \
+        _table(["condition", "index", "before", "paper", "after", "paper", "change [%]", "paper"], rows8)
+
+
+def directions_md(summary: dict) -> list:
+    """Where the sign of an effect differs from the paper's (computed)."""
+    checks = []
+    t2 = summary["table2"]
+    checks.append(("adverse raises the force std", t2["adverse"]["std"] > t2["baseline"]["std"]))
+    checks.append(("adverse raises the max force", t2["adverse"]["max"] > t2["baseline"]["max"]))
+    for k in INDEX_KEYS:
+        checks.append((f"optimisation lowers {NAMES[k]}", summary["table5"]["improvement_pct"][k] > 0))
+        for c in summary["table8"]:
+            checks.append((f"{c}: optimised design lowers {NAMES[k]}", summary["table8"][c][k]["change_pct"] < 0))
+    for k, p in pd.SENSITIVITY_RANKING.items():
+        checks.append((f"{p} ranks first for {NAMES[k]}", summary["sensitivity_ranking"][k][0] == p))
+    for k, paper_r in pd.TABLE4["r"].items():
+        ours = summary["table4"]["r"][k]
+        same = (ours == 0 and paper_r == 0) or ours * paper_r > 0
+        checks.append((f"r_{k} has the paper's sign ({paper_r:+.3f})", same))
+    rows = [[name, "yes" if ok else "**no**"] for name, ok in checks]
+    return ["## Directions vs the paper", ""] + _table(["statement (paper's direction)", "holds here"], rows)
+
+
+def write_report(summary: dict, figures: dict, path) -> str:
+    """The whole Markdown report; ``figures`` maps a caption to a relative PNG path."""
+    c = summary["config"]
+    lines = ["# pantotaichi — reproduction of Fu, Guan, Chen (Machines 2026)", "",
+             f"Engine `{c['engine']}`, dt = {c['dt'] * 1e3:.3f} ms, timeline 0…{c['t_end']} s "
+             f"(running from {c['t_run']} s, statistics from {c['window_start']} s, start `{c['start']}`), "
+             f"{c['elements_per_span']} elements per span. Wall time {summary['wall_s']:.1f} s.", "",
+             "Our parameters are not the authors' (unpublished), so magnitudes differ; the "
+             "directions table at the end says which effects keep the paper's sign.", ""]
+    lines += table2_md(summary["table2"]) + table3_md(summary["table3"]) + sensitivity_md(summary["sensitivity"])
+    lines += optimisation_md(summary["optimisation"])
+    lines += robustness_md(summary["table6"], summary["table7"], summary["table8"])
+    lines += directions_md(summary)
+    lines += ["## Figures", ""] + [f"### {cap}\n\n![{cap}]({rel})\n" for cap, rel in figures.items()]
+    text = "\n".join(lines) + "\n"
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write(text)
+    return str(path)

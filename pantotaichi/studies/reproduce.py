@@ -1,0 +1,148 @@
+"""The paper's whole computational study end to end (issue 4 item 7; SPEC §5).
+
+Order: Table 2 (+ Figs 5–7) → Table 3 → §4.1 sensitivity (Figs 8–10) → §4.2 optimisation
+(Tables 4–5, Figs 11–16) → §4.3 seeds (Table 6, Figs 17–18), weights (Table 7, Fig 19),
+cross-condition (Table 8, Fig 20). The adverse run of Table 2 is the optimisation's
+baseline (same spec), so it is not simulated twice. :func:`reproduce` returns the JSON
+summary and, with ``out_dir``, writes ``report.md``, ``summary.json`` and the PNGs.
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+from . import figures_histories as fh, figures_studies as fs
+from .objective import Penalty, Weights
+from .optimisation import run_optimisation
+from .report import write_report
+from .response import run_convergence, run_response
+from .robustness import run_cross_condition, run_seeds, weights_table
+from .runner import DESIGN_VARS, StudyConfig
+from .sensitivity import run_sensitivity
+
+RISK_THRESHOLD = 20.0   # [N] poor-contact threshold drawn on the radar chart (Fig 16)
+
+
+def _log(log, msg):
+    if log is not None:
+        log(msg)
+
+
+def run_all(cfg: StudyConfig, log=None) -> dict:
+    """Every study of the paper; returns the raw study outputs and the step timings [s]."""
+    times, out = {}, {}
+    steps = (("response", lambda: run_response(cfg)), ("convergence", lambda: run_convergence(cfg)),
+             ("sensitivity", lambda: run_sensitivity(cfg)))
+    for name, fn in steps:
+        t0 = time.perf_counter()
+        out[name] = fn()
+        times[name] = time.perf_counter() - t0
+        _log(log, f"{name}: {times[name]:.1f} s")
+    t0 = time.perf_counter()
+    base = out["response"]["results"]["adverse"] if cfg.scenario == "adverse" else None
+    out["optimisation"] = run_optimisation(cfg, Weights(), Penalty(), base_result=base)
+    times["optimisation"] = time.perf_counter() - t0
+    _log(log, f"optimisation: {times['optimisation']:.1f} s")
+    r_opt = tuple(out["optimisation"]["summary"]["r"][k] for k in DESIGN_VARS)
+    for name, fn in (("seeds", lambda: run_seeds(cfg, r_opt)), ("cross", lambda: run_cross_condition(cfg, r_opt))):
+        t0 = time.perf_counter()
+        out[name] = fn()
+        times[name] = time.perf_counter() - t0
+        _log(log, f"{name}: {times[name]:.1f} s")
+    out["table7"] = weights_table(out["optimisation"]["before"].indices, out["optimisation"]["after"].indices)
+    out["times"] = times
+    return out
+
+
+def summarise(raw: dict, cfg: StudyConfig, wall_s: float) -> dict:
+    """The JSON summary (issue 4 item 7 keys plus the full study outputs)."""
+    opt = raw["optimisation"]["summary"]
+    t2 = raw["response"]["table2"]
+    sens = raw["sensitivity"]
+    return {"table2": {c: {k: t2[c][k] for k in ("max", "min", "mean", "std")} for c in ("baseline", "adverse")},
+            "table3": raw["convergence"],
+            "table4": {"r": opt["r"], "baseline": {k: v["baseline"] for k, v in opt["table4"].items()},
+                       "optimised": {k: v["optimised"] for k, v in opt["table4"].items()}},
+            "table5": opt["table5"], "table6": raw["seeds"], "table7": raw["table7"], "table8": raw["cross"],
+            "sensitivity_ranking": sens["ranking"],
+            "sensitivity": {k: v for k, v in sens.items() if k != "cases"},
+            "optimisation": opt, "config": cfg.describe(), "step_wall_s": raw["times"], "wall_s": wall_s}
+
+
+def _history_figures(raw: dict, cfg: StudyConfig) -> list:
+    """(caption, file, function, args) of the history figures (Figs 5–7, 11–16)."""
+    ws, fsr = cfg.timeline.window_start, cfg.timeline.sample_rate
+    rb, ra = raw["response"]["results"]["baseline"], raw["response"]["results"]["adverse"]
+    ob, oa = raw["optimisation"]["before"], raw["optimisation"]["after"]
+    lab, olab = ("baseline", "adverse"), ("before", "optimised")
+    j_opt = raw["optimisation"]["summary"]["J"]
+    return [
+        ("Fig 5 — total contact force, 120 km/h", "fig05_force.png", fh.total_force,
+         (rb, ra, lab, ws), "Total contact force, 120 km/h", (rb, ra)),
+        ("Fig 6 — strip forces", "fig06_strips.png", fh.strip_forces, ([rb, ra], lab, ws), "Strip forces", (rb, ra)),
+        ("Fig 7 — panhead pitch", "fig07_pitch.png", fh.pitch, (rb, ra, lab, ws), "Panhead pitch, 120 km/h", (rb, ra)),
+        ("Fig 11 — total force before/after", "fig11_force_opt.png", fh.total_force, (ob, oa, olab, ws),
+         "Total contact force before/after optimisation", (ob, oa)),
+        ("Fig 12 — strip forces before/after", "fig12_strips_opt.png", fh.strip_forces, ([ob, oa], olab, ws),
+         "Strip forces", (ob, oa)),
+        ("Fig 13 — poor-contact risk", "fig13_risk.png", fh.poor_contact, (ob, oa, olab), None, (ob, oa)),
+        ("Fig 14 — phase portrait φ4 vs F1 − F2", "fig14_phase.png", fh.phase_portrait, (ob, oa, olab, ws),
+         None, (ob, oa)),
+        ("Fig 15 — normalised histories and cross-correlation", "fig15_correlation.png", fh.correlation,
+         (ob, oa, olab, ws, fsr), None, (ob, oa)),
+        ("Fig 16 — radar chart", "fig16_radar.png", fs.radar, (ob.indices, oa.indices, RISK_THRESHOLD, j_opt),
+         None, (ob, oa)),
+    ]
+
+
+def make_figures(raw: dict, cfg: StudyConfig, out: Path) -> dict:
+    """All figures as PNG in ``out``; returns caption → file name. A figure whose runs
+    diverged is left out (and so is missing from the report)."""
+    figs = {}
+    for cap, name, fn, args, title, runs in _history_figures(raw, cfg):
+        if any(r.status != "ok" or len(r.t) == 0 for r in runs):
+            continue
+        fn(*args, out / name, *(() if title is None else (title,)))
+        figs[cap] = name
+    summary_figs = (("Fig 8 — sensitivity heat map", "fig08_heatmap.png", fs.heat_map, raw["sensitivity"]),
+                    ("Fig 9 — sensitivity curves", "fig09_curves.png", fs.curves, raw["sensitivity"]),
+                    ("Fig 10 — coupled three-index trajectories", "fig10_coupled.png", fs.coupled, raw["sensitivity"]),
+                    ("Fig 17 — friction seeds", "fig17_seeds.png", fs.robustness, raw["seeds"]),
+                    ("Fig 18 — +10 % ranking", "fig18_ranking.png", fs.ranking_counts, raw["seeds"]),
+                    ("Fig 19 — weight sets", "fig19_weights.png", fs.weights, raw["table7"]),
+                    ("Fig 20 — cross-condition", "fig20_cross.png", fs.cross_condition, raw["cross"]))
+    for cap, name, fn, arg in summary_figs:
+        fn(arg, out / name)
+        figs[cap] = name
+    return dict(sorted(figs.items(), key=lambda kv: kv[1]))
+
+
+def reproduce(cfg: StudyConfig, out_dir=None, figures: bool = True, log=None) -> dict:
+    """Run everything; with ``out_dir`` write report.md, summary.json and the figures."""
+    t0 = time.perf_counter()
+    raw = run_all(cfg, log)
+    summary = summarise(raw, cfg, time.perf_counter() - t0)
+    if out_dir is not None:
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        figs = make_figures(raw, cfg, out) if figures else {}
+        summary["wall_s"] = time.perf_counter() - t0
+        write_report(summary, figs, out / "report.md")
+        with open(out / "summary.json", "w", encoding="utf-8") as fh_:
+            json.dump(_jsonable(summary), fh_, indent=2)
+        summary["report"] = str(out / "report.md")
+    return summary
+
+
+def _jsonable(obj):
+    if isinstance(obj, float):
+        return None if not math.isfinite(obj) else obj
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if hasattr(obj, "item"):
+        return _jsonable(obj.item())
+    return obj

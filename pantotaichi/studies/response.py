@@ -1,0 +1,47 @@
+"""Adverse vs baseline response at 120 km/h and numerical convergence (SPEC §5; Tables 2–3).
+
+- :func:`run_response`: the baseline scenario (constant μ, nominal supports) and the
+  representative adverse scenario at the study speed, one launch of 2 instances; the
+  results keep their histories for Figs 5–7.
+- :func:`run_convergence`: the adverse case with 4 and 8 beam elements per span at dt,
+  and with 8 elements at dt/2 — the paper's "max step 0.2 vs 0.1 ms" becomes the fixed
+  step of the ensemble engine halved. Changes are relative to the finest run.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+from .objective import INDEX_KEYS
+from .runner import StudyConfig, run_specs, spec
+from .sensitivity import change_pct
+
+FORCE_STATS = ("max", "min", "mean", "std")
+
+
+def run_response(cfg: StudyConfig, progress=None) -> dict:
+    """Table 2 (max/min/mean/std of F_Σ [N]) and the two results (``results``)."""
+    results = run_specs(cfg, [spec(cfg, scenario="baseline"), spec(cfg, scenario="adverse")], progress)
+    table = {}
+    for name, r in zip(("baseline", "adverse"), results):
+        table[name] = {k: float(r.indices[k]) for k in FORCE_STATS + INDEX_KEYS}
+    b, a = table["baseline"], table["adverse"]
+    table["change_pct"] = {k: change_pct(a[k], b[k]) for k in FORCE_STATS}
+    return {"table2": table, "results": dict(zip(("baseline", "adverse"), results)),
+            "config": cfg.describe()}
+
+
+def run_convergence(cfg: StudyConfig, progress=None) -> dict:
+    """Table 3 rows (elements per span, dt [ms], η) and changes vs the finest run [%]."""
+    dt = cfg.engine_config.dt
+    cases = [(4, dt), (8, dt), (8, dt / 2)]
+    rows = []
+    for n_el, step in cases:
+        c = cfg.with_(elements_per_span=n_el, engine_config=replace(cfg.engine_config, dt=step))
+        r = run_specs(c, [spec(c)], progress)[0]
+        rows.append({"elements_per_span": n_el, "dt_ms": step * 1e3,
+                     **{k: float(r.indices[k]) for k in INDEX_KEYS}})
+    ref = rows[-1]
+    for row in rows:
+        row["change_vs_finest_pct"] = {k: change_pct(row[k], ref[k]) for k in INDEX_KEYS}
+    worst = max(abs(v) for row in rows for v in row["change_vs_finest_pct"].values())
+    return {"table3": rows, "max_abs_change_pct": worst, "config": cfg.describe()}

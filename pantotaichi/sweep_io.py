@@ -1,0 +1,166 @@
+"""Sweep outputs: one flat row per instance, streamed to CSV / JSON, written atomically.
+
+Rows are written chunk by chunk as the sweep runs, so memory does not grow with the
+sweep; each file goes to a temporary file next to its target and is moved into place
+with ``os.replace`` only when the sweep ends (or is interrupted with finished chunks),
+so a reader never sees half a file and a failed run leaves nothing behind.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+from .sweep import KMH
+
+SPEC_COLUMNS = ("speed_kmh", "scenario", "friction_seed", "height_seed", "l0", "lk", "kb", "cb",
+                "F0", "support_factor", "static_uplift")
+INDEX_COLUMNS = ("eta_phi", "eta_sigma", "eta_U", "max", "min", "mean", "std",
+                 "pearson_pitch_diff", "xcorr_max", "xcorr_lag")
+ROW_COLUMNS = ("instance",) + SPEC_COLUMNS + ("status",) + INDEX_COLUMNS + ("divergence",)
+"""CSV columns: units speed_kmh [km/h], l0 lk [m], kb [N/m], cb [N s/m], F0 static_uplift
+[N]; eta_phi [deg], eta_sigma max min mean std [N], eta_U [%], xcorr_lag [s]."""
+
+
+def result_row(instance: int, spec, result) -> dict:
+    """Flat row of one instance: its resolved spec (user units) and its SPEC §4 indices."""
+    row = {"instance": instance, "speed_kmh": spec.speed / KMH}
+    for key in SPEC_COLUMNS[1:]:
+        row[key] = getattr(spec, key)
+    row["status"] = result.status
+    nan = float("nan")
+    for key in INDEX_COLUMNS:
+        row[key] = float(result.indices.get(key, nan))
+    row["divergence"] = result.meta.get("divergence", "")
+    row["poor_contact_risk"] = list(result.indices.get("poor_contact_risk", []))
+    return row
+
+
+def json_safe(obj):
+    """NaN/inf → None and numpy scalars → Python, recursively (strict JSON)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    if hasattr(obj, "item"):
+        return json_safe(obj.item())
+    return obj
+
+
+def check_writable(path) -> Path:
+    """Fail now (one-line ``OSError``) if ``path`` cannot be created or replaced."""
+    path = Path(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise OSError(f"output path {path} is a directory")
+    if not parent.is_dir():
+        raise OSError(f"cannot write {path}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OSError(f"cannot write {path}: directory {parent} is not writable")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise OSError(f"cannot write {path}: file is read-only")
+    return path
+
+
+class AtomicFile:
+    """A text file written under a temporary name and moved into place on ``commit``."""
+
+    def __init__(self, path):
+        self.path = check_writable(path)
+        fd, self.tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".part",
+                                        dir=self.path.parent if str(self.path.parent) else ".")
+        self.fh = os.fdopen(fd, "w", newline="", encoding="utf-8")
+
+    def commit(self) -> None:
+        self.fh.flush()
+        os.fsync(self.fh.fileno())
+        self.fh.close()
+        os.replace(self.tmp, self.path)
+
+    def abort(self) -> None:
+        if not self.fh.closed:
+            self.fh.close()
+        if os.path.exists(self.tmp):
+            os.unlink(self.tmp)
+
+
+class CsvSink:
+    """Rows as CSV (columns :data:`ROW_COLUMNS`; NaN written as empty)."""
+
+    def __init__(self, path):
+        self.file = AtomicFile(path)
+        self.writer = csv.DictWriter(self.file.fh, fieldnames=ROW_COLUMNS, extrasaction="ignore")
+        self.writer.writeheader()
+
+    def write(self, rows: list) -> None:
+        for row in rows:
+            self.writer.writerow({k: ("" if isinstance(v, float) and not math.isfinite(v) else v)
+                                  for k, v in row.items()})
+
+    def finish(self, summary: dict) -> None:
+        self.file.commit()
+
+    def abort(self) -> None:
+        self.file.abort()
+
+
+class JsonSink:
+    """One JSON document ``{"sweep": ..., "instances": [...], "summary": ...}``, streamed.
+
+    Writes to ``path`` atomically, or to an open text ``stream`` (stdout) as it goes.
+    """
+
+    def __init__(self, sweep: dict, path=None, stream=None):
+        self.file = AtomicFile(path) if path is not None else None
+        self.fh = self.file.fh if self.file is not None else stream
+        self.first = True
+        self.fh.write('{"sweep": ' + json.dumps(json_safe(sweep)) + ', "instances": [\n')
+
+    def write(self, rows: list) -> None:
+        for row in rows:
+            self.fh.write(("" if self.first else ",\n") + json.dumps(json_safe(row)))
+            self.first = False
+        self.fh.flush()
+
+    def finish(self, summary: dict) -> None:
+        self.fh.write('\n], "summary": ' + json.dumps(json_safe(summary)) + "}\n")
+        if self.file is not None:
+            self.file.commit()
+        else:
+            self.fh.flush()
+
+    def abort(self) -> None:
+        if self.file is not None:
+            self.file.abort()
+
+
+class Sinks:
+    """Several sinks driven together; ``abort`` removes every temporary file."""
+
+    def __init__(self):
+        self.items = []
+
+    def add(self, factory, *args, **kwargs) -> None:
+        """Open one more sink; if it fails, the ones already open are aborted."""
+        try:
+            self.items.append(factory(*args, **kwargs))
+        except BaseException:
+            self.abort()
+            raise
+
+    def write(self, rows: list) -> None:
+        for s in self.items:
+            s.write(rows)
+
+    def finish(self, summary: dict) -> None:
+        for s in self.items:
+            s.finish(summary)
+
+    def abort(self) -> None:
+        for s in self.items:
+            s.abort()

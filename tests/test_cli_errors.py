@@ -1,0 +1,139 @@
+"""Bad input to ``pantotaichi sweep``: one line on stderr, exit code 2, nothing written.
+
+Issue 6, item 3: one test per kind of bad input. Each run also asks for a CSV and a JSON
+file, so the test sees that nothing (not even a temporary file) is left behind.
+"""
+from __future__ import annotations
+
+import os
+
+import pytest
+from typer.testing import CliRunner
+
+from pantotaichi_cli.main import app
+
+SHORT = ["--engine", "numpy", "--dt", "2e-4", "--t-end", "3.05", "--no-progress"]
+
+
+def run_bad(tmp_path, args, match):
+    """Run the sweep with outputs in tmp_path/out; check the one-line error contract."""
+    out = tmp_path / "out"
+    out.mkdir()
+    result = CliRunner().invoke(app, ["sweep", *args, "--csv", str(out / "r.csv"),
+                                      "--json-out", str(out / "r.json")])
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("error: ")
+    assert match in lines[0], lines[0]
+    assert "Traceback" not in result.output
+    assert result.stdout == ""
+    assert os.listdir(out) == []
+    return lines[0]
+
+
+def test_unknown_parameter_did_you_mean(tmp_path):
+    run_bad(tmp_path, ["--set", "kbb=3000", *SHORT], "unknown sweep parameter 'kbb' (did you mean 'kb'?)")
+
+
+def test_unknown_engine_did_you_mean(tmp_path):
+    run_bad(tmp_path, ["--set", "kb=3000", "--engine", "nunpy", "--dt", "2e-4"], "did you mean 'numpy'")
+
+
+def test_negative_stiffness(tmp_path):
+    run_bad(tmp_path, ["--set", "kb=3000,-10", *SHORT], "kb must be > 0, got -10")
+
+
+def test_zero_half_spacing(tmp_path):
+    run_bad(tmp_path, ["--set", "l0=0:0.2:3", *SHORT], "l0 must be > 0, got 0")
+
+
+def test_zero_speed(tmp_path):
+    run_bad(tmp_path, ["--set", "speed=0,100", *SHORT], "speed must be > 0 km/h, got 0")
+
+
+def test_not_a_number(tmp_path):
+    run_bad(tmp_path, ["--set", "cb=80,eighty", *SHORT], "cb: 'eighty' is not a number")
+
+
+def test_malformed_grid(tmp_path):
+    run_bad(tmp_path, ["--set", "kb=1000:2000", *SHORT], "a grid is start:stop:num")
+
+
+def test_contacts_leave_the_line(tmp_path):
+    # With no line ahead of s0 the rear strip (at s0 - l0) starts before the line.
+    run_bad(tmp_path, ["--param", "line.lead_spans=0", *SHORT], "rear contact would start off the line")
+
+
+def test_unknown_physical_parameter(tmp_path):
+    run_bad(tmp_path, ["--param", "line.lead_span=3", *SHORT], "did you mean 'lead_spans'")
+
+
+def test_dt_not_dividing_output_interval(tmp_path):
+    run_bad(tmp_path, ["--engine", "numpy", "--dt", "3e-4", "--t-end", "3.05"], "must divide the output interval")
+
+
+def test_dt_above_stability_limit(tmp_path):
+    # A stiff spring box (kb = 1e6 N/m on a 1.9 kg strip) makes the explicit part of the
+    # IMEX step unstable at dt = 1 ms (ρ ≈ 1.04, engines/stability.py) but not at 0.2 ms.
+    line = run_bad(tmp_path, ["--set", "kb=3000,1e6", "--engine", "numpy", "--dt", "1e-3",
+                              "--t-end", "3.05", "--no-progress"], "above the stability limit")
+    assert "kb = 1e+06 N/m" in line
+
+
+def test_malformed_toml(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[sweep]\nkb = [3000, 4000\n")
+    run_bad(tmp_path, ["--file", str(bad), *SHORT], "malformed TOML")
+
+
+def test_unknown_table_in_toml(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[swep]\nkb = [3000]\n")
+    run_bad(tmp_path, ["--file", str(bad), *SHORT], "did you mean 'sweep'")
+
+
+def test_unknown_run_setting_in_toml(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[sweep]\nkb = [3000]\n[run]\nchunksize = 4\n")
+    run_bad(tmp_path, ["--file", str(bad), *SHORT], "did you mean 'chunk_size'")
+
+
+def test_missing_file(tmp_path):
+    run_bad(tmp_path, ["--file", str(tmp_path / "nope.toml"), *SHORT], "sweep file not found")
+
+
+def test_unreadable_file(tmp_path):
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        # root reads through chmod 000; a directory is unreadable as a file for everyone
+        target = tmp_path / "a_dir.toml"
+        target.mkdir()
+        run_bad(tmp_path, ["--file", str(target), *SHORT], "sweep file is a directory")
+    else:
+        target = tmp_path / "locked.toml"
+        target.write_text("[sweep]\nkb = [3000]\n")
+        target.chmod(0)
+        run_bad(tmp_path, ["--file", str(target), *SHORT], "permission denied")
+
+
+def test_not_utf8_file(tmp_path):
+    bad = tmp_path / "latin1.toml"
+    bad.write_bytes(b"[sweep]\nscenario = ['\xe9']\n")
+    run_bad(tmp_path, ["--file", str(bad), *SHORT], "malformed TOML")
+
+
+def test_unwritable_output_checked_before_running(tmp_path, monkeypatch):
+    import pantotaichi.engines as engines
+
+    def must_not_run(*a, **k):
+        raise AssertionError("simulated although an output path is bad")
+
+    monkeypatch.setattr(engines, "simulate", must_not_run)
+    out = tmp_path / "out"
+    out.mkdir()
+    result = CliRunner().invoke(app, ["sweep", *SHORT, "--csv", str(out / "r.csv"),
+                                      "--json-out", str(tmp_path / "missing" / "r.json")])
+    assert result.exit_code == 2
+    assert result.stderr.strip().splitlines() == [
+        f"error: cannot write {tmp_path / 'missing' / 'r.json'}: directory {tmp_path / 'missing'} does not exist"]
+    assert os.listdir(out) == []   # the CSV opened first was removed again

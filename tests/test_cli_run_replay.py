@@ -1,0 +1,109 @@
+"""``pantotaichi run`` and ``replay``: outputs, the one-line error contract, damaged archives."""
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+import pantotaichi.engines as engines
+from pantotaichi.io.replay import read_archive
+from pantotaichi_cli.main import app
+
+SHORT = ["--engine", "numpy", "--dt", "2e-4", "--t-end", "3.3", "--window-start", "3.1"]
+
+
+def invoke(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+@pytest.fixture(scope="module")
+def archived(tmp_path_factory):
+    """One adverse 100 km/h run with an MCAP archive and an .rrd recording."""
+    out = tmp_path_factory.mktemp("cli")
+    res = invoke("run", *SHORT, "--speed", 100, "--scenario", "adverse", "--kb", 3200,
+                 "--mcap", out / "run.mcap", "--rrd", out / "run.rrd", "--json")
+    return out, res
+
+
+def assert_one_line_error(res, match):
+    assert res.exit_code == 2, res.output
+    lines = [line for line in res.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: ") and match in lines[0], res.stderr
+    assert "Traceback" not in res.output
+
+
+def test_run_writes_both_files_and_prints_indices(archived):
+    out, res = archived
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    (inst,) = data["instances"]
+    assert inst["status"] == "ok" and inst["spec"]["kb"] == 3200.0
+    assert inst["spec"]["speed"] == pytest.approx(100 / 3.6, rel=1e-15)
+    assert data["files"]["mcap"] == str(out / "run.mcap") and (out / "run.rrd").stat().st_size > 0
+    _, (back,) = read_archive(out / "run.mcap", strict=True)
+    assert json.loads(json.dumps(back.indices)) == inst["indices"]
+
+
+def test_replay_prints_the_same_indices(archived):
+    out, run_res = archived
+    res = invoke("replay", out / "run.mcap", "--json")
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert data["metadata"]["engine"] == "numpy" and data["metadata"]["archive"]["complete"]
+    assert data["instances"][0]["indices"] == json.loads(run_res.stdout)["instances"][0]["indices"]
+    table = invoke("replay", out / "run.mcap")
+    assert table.exit_code == 0 and "engine: numpy" in table.stdout and "adverse" in table.stdout
+
+
+def test_replay_of_a_truncated_archive_warns_and_exits_1(archived, tmp_path):
+    out, _ = archived
+    data = (out / "run.mcap").read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) - 100])   # the summary section is gone, the data is intact
+    res = invoke("replay", cut)
+    assert res.exit_code == 1, res.output
+    assert res.stderr.strip().startswith("warning: ") and "truncated" in res.stderr
+    assert "finished: 1" in res.stdout
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--kb", "-1"], "kb must be > 0"),
+    (["--t-end", "3.0"], "window_start"),
+    (["--dt", "3e-4"], "must divide the output interval"),
+    (["--log-instances", "4"], "--log-instances"),
+    (["--deflection-every", "0"], "--deflection-every"),
+])
+def test_bad_input_is_one_line_and_writes_nothing(tmp_path, args, match):
+    res = invoke("run", *SHORT, *args, "--mcap", tmp_path / "x.mcap", "--rrd", tmp_path / "x.rrd")
+    assert_one_line_error(res, match)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unwritable_output_fails_before_simulating(tmp_path, monkeypatch):
+    monkeypatch.setattr(engines, "simulate", lambda *a, **k: pytest.fail("simulated anyway"))
+    assert_one_line_error(invoke("run", *SHORT, "--mcap", tmp_path / "no" / "x.mcap"), "does not exist")
+    assert_one_line_error(invoke("run", *SHORT, "--rrd", tmp_path), "is a directory")
+
+
+def test_replay_errors():
+    assert_one_line_error(invoke("replay", "/no/such.mcap"), "no such file")
+    res = invoke("run", "--viewer", "sometimes")
+    assert res.exit_code == 2
+
+
+def test_ctrl_c_exits_130_and_keeps_a_valid_archive(tmp_path, monkeypatch):
+    real = engines.simulate
+
+    def interrupted(model, **kw):
+        def on_chunk(chunk):
+            kw["on_chunk"](chunk)          # the chunk is archived and logged first
+            raise KeyboardInterrupt
+        return real(model, **dict(kw, on_chunk=on_chunk))
+
+    monkeypatch.setattr(engines, "simulate", interrupted)
+    res = invoke("run", *SHORT, "--mcap", tmp_path / "x.mcap", "--rrd", tmp_path / "x.rrd")
+    assert res.exit_code == 130 and "interrupted" in res.stderr
+    meta, results = read_archive(tmp_path / "x.mcap", strict=True)
+    assert meta["archive"]["interrupted"] and meta["archive"]["unfinished"] == [0] and results == []
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.mcap", "x.rrd"]

@@ -1,0 +1,78 @@
+"""Studies end to end on tiny configurations (numpy engine): CLI, report, directions.
+
+Timelines are 0.2–0.3 s of running so each launch takes a few seconds; the numbers they
+give are not the paper's protocol, only the plumbing and the signs are checked.
+"""
+import json
+import math
+
+import pytest
+from typer.testing import CliRunner
+
+from pantotaichi.model import Timeline
+from pantotaichi.studies.montecarlo import run_monte_carlo, run_scan
+from pantotaichi.studies.runner import quick_config, run_specs, spec
+from pantotaichi_cli.main import app
+
+TINY = ["--engine", "numpy", "--quick", "--t-end", "3.22"]
+
+
+def test_reproduce_quick_writes_report_and_summary(tmp_path):
+    out = tmp_path / "rep"
+    res = CliRunner().invoke(app, ["reproduce", *TINY, "--json", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    for key in ("table2", "table4", "table5", "table8", "sensitivity_ranking", "wall_s"):
+        assert key in data
+    assert set(data["table4"]["r"]) == {"l0", "lk", "kb", "cb"}
+    assert all(abs(v) <= 0.30 + 1e-12 for v in data["table4"]["r"].values())
+    assert sorted(data["sensitivity_ranking"]["eta_phi"]) == ["cb", "kb", "l0", "lk"]
+    for case in ("baseline", "adverse"):
+        assert set(data["table2"][case]) == {"max", "min", "mean", "std"}
+    # the search never ends above its start: J(r*) ≤ J(0) = 1
+    assert data["table5"]["after"]["eta_phi"] > 0
+    report = (out / "report.md").read_text()
+    assert "Table 2" in report and "Table 8" in report and "263.92" in report   # paper value beside ours
+    assert len(list(out.glob("fig*.png"))) == 16
+    assert json.loads((out / "summary.json").read_text())["optimisation"]["J"] <= 1.0 + 1e-12
+
+
+def test_study_sensitivity_cli_one_launch():
+    res = CliRunner().invoke(app, ["study", "sensitivity", *TINY, "--json"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert data["n_instances"] == 31
+    assert set(data["f0_check"]["max_abs_pct"]) == {"eta_phi", "eta_sigma", "eta_U"}
+
+
+def test_bad_r_is_a_one_line_error():
+    res = CliRunner().invoke(app, ["study", "robustness", *TINY, "--r", "0,0,0.5,0"])
+    assert res.exit_code == 2 and "--r needs" in res.output
+
+
+def test_headline_directions_short_run():
+    # Measured with this configuration (0.3 s running, numpy, dt 0.2 ms): adverse raises
+    # the pitch (0.63° → 1.37°), and a shorter spring box lowers pitch and imbalance
+    # (paper §4.1: "a moderate reduction in lk moves the response towards the low-pitch,
+    # low-imbalance region"; our lk trend +0.86 %/% on η_φ, +0.63 %/% on η_U).
+    cfg = quick_config("numpy").with_(timeline=Timeline(t_end=3.3, window_start=3.2))
+    lk = 0.1506
+    r = run_specs(cfg, [spec(cfg, scenario="baseline"), spec(cfg), spec(cfg, {"lk": 0.7 * lk}),
+                        spec(cfg, {"lk": 1.3 * lk})])
+    eta = [x.indices for x in r]
+    assert eta[1]["eta_phi"] > 1.5 * eta[0]["eta_phi"]
+    assert eta[2]["eta_phi"] < eta[1]["eta_phi"] < eta[3]["eta_phi"]
+    assert eta[2]["eta_U"] < eta[1]["eta_U"] < eta[3]["eta_U"]
+
+
+def test_monte_carlo_and_scan_tiny():
+    cfg = quick_config("numpy").with_(timeline=Timeline(t_end=3.22, window_start=3.2), elements_per_span=2)
+    mc = run_monte_carlo(cfg, (0.0, -0.3, 0.0, 0.0), n=3)
+    assert mc["n"] == 3 and len(mc["improvements_pct"]["eta_phi"]) == 3
+    assert 0.0 <= mc["p_all_better"] <= 1.0
+    s = mc["improvement"]["eta_U"]
+    assert s["mean_ci95"][0] <= s["mean"] <= s["mean_ci95"][1]
+    sc = run_scan(cfg, (0.0, -0.3, 0.0, 0.0), n=8)
+    assert sc["n_designs"] == 8 and len(sc["r"]) == 8
+    assert sc["n_feasible"] >= len(sc["pareto"]) >= (1 if sc["n_feasible"] else 0)
+    assert math.isfinite(sc["J_search"])

@@ -1,0 +1,72 @@
+"""``pantotaichi sweep`` end to end with CliRunner: table, CSV, JSON, Ctrl-C (issue 6)."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+
+from typer.testing import CliRunner
+
+import pantotaichi.engines as engines
+from pantotaichi_cli.main import app
+
+SHORT = ["--engine", "numpy", "--dt", "2e-4", "--t-end", "3.05", "--no-progress"]
+
+
+def test_sweep_writes_csv_json_and_table(tmp_path):
+    csv_path, json_path = tmp_path / "r.csv", tmp_path / "r.json"
+    result = CliRunner().invoke(app, ["sweep", "--set", "kb=3000,4000", "--set", "speed=100",
+                                      *SHORT, "--chunk-size", "1", "--csv", str(csv_path),
+                                      "--json-out", str(json_path)])
+    assert result.exit_code == 0, result.output
+    assert "sweep: 2 of 2 instances (0 diverged)" in result.stdout
+    rows = list(csv.DictReader(csv_path.open()))
+    assert [(r["instance"], float(r["kb"]), float(r["speed_kmh"])) for r in rows] == [
+        ("0", 3000.0, 100.0), ("1", 4000.0, 100.0)]
+    doc = json.loads(json_path.read_text())
+    assert doc["summary"] == dict(doc["summary"], n_total=2, n_done=2, n_chunks=2, interrupted=False)
+    assert doc["sweep"]["axes"] == {"kb": [3000.0, 4000.0], "speed": [100.0]}
+    assert doc["sweep"]["units"]["speed"] == "km/h"
+    # CSV and JSON carry the same numbers
+    for r, j in zip(rows, doc["instances"]):
+        assert math.isclose(float(r["eta_sigma"]), j["eta_sigma"], rel_tol=1e-12)
+        assert j["status"] == "ok" and j["eta_sigma"] > 0
+    assert sorted(os.listdir(tmp_path)) == ["r.csv", "r.json"]   # no temporary files left
+
+
+def test_json_on_stdout_is_one_document(tmp_path):
+    result = CliRunner().invoke(app, ["sweep", "--set", "scenario=baseline,adverse", *SHORT, "--json"])
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert [r["scenario"] for r in doc["instances"]] == ["baseline", "adverse"]
+    # the adverse scenario stiffens the supports by α_s = 1.10 (SPEC §3)
+    assert [r["support_factor"] for r in doc["instances"]] == [1.0, 1.1]
+
+
+def test_progress_bar_goes_to_stderr(tmp_path):
+    result = CliRunner().invoke(app, ["sweep", *SHORT[:-1], "--progress", "--json"])
+    assert result.exit_code == 0, result.output
+    assert "ETA" in result.stderr and "100.0 %" in result.stderr
+    json.loads(result.stdout)   # progress did not leak into the results
+
+
+def test_ctrl_c_exits_130_and_keeps_finished_chunks(tmp_path, monkeypatch):
+    real = engines.simulate
+    calls = []
+
+    def interrupt_second_chunk(model, **kw):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(model, **kw)
+
+    monkeypatch.setattr(engines, "simulate", interrupt_second_chunk)
+    csv_path = tmp_path / "r.csv"
+    result = CliRunner().invoke(app, ["sweep", "--set", "kb=3000:4000:3", *SHORT, "--chunk-size", "1",
+                                      "--csv", str(csv_path)])
+    assert result.exit_code == 130, result.output
+    assert "interrupted: kept 1 of 3 instances (1 finished chunks)" in result.stderr
+    assert "Traceback" not in result.output
+    rows = list(csv.DictReader(csv_path.open()))
+    assert [(r["instance"], float(r["kb"])) for r in rows] == [("0", 3000.0)]
