@@ -41,26 +41,30 @@ def timed_plain(model, engine, config):
 
 
 def timed_archived(model, engine, config, path, deflection_every):
-    """End-to-end time and the part spent inside the writer's chunk sink and done marks."""
+    """End-to-end time and the part spent in the writer (open, chunks, done marks, close)."""
     spent = [0.0]
-    sink_of = mcap_io.ArchiveWriter.chunk_sink
+    cls = mcap_io.ArchiveWriter
+    originals = {name: getattr(cls, name) for name in ("__init__", "mark_done", "close", "chunk_sink")}
 
-    def timed_sink(self, *a, **k):
-        inner = sink_of(self, *a, **k)
-
-        def on_chunk(chunk):
+    def timing(func):
+        def wrapped(*a, **k):
             t = time.perf_counter()
-            inner(chunk)
-            spent[0] += time.perf_counter() - t
-        return on_chunk
+            try:
+                return func(*a, **k)
+            finally:
+                spent[0] += time.perf_counter() - t
+        return wrapped
 
-    mcap_io.ArchiveWriter.chunk_sink = timed_sink
+    for name in ("__init__", "mark_done", "close"):
+        setattr(cls, name, timing(originals[name]))
+    cls.chunk_sink = lambda self, *a, **k: timing(originals["chunk_sink"](self, *a, **k))
     try:
         t0 = time.perf_counter()
         mcap_io.simulate_archived(model, path, engine=engine, config=config, deflection_every=deflection_every)
         return time.perf_counter() - t0, spent[0]
     finally:
-        mcap_io.ArchiveWriter.chunk_sink = sink_of
+        for name, func in originals.items():
+            setattr(cls, name, func)
 
 
 def main() -> None:

@@ -58,5 +58,10 @@ def info(json_out: bool = typer.Option(False, "--json", help="print a JSON objec
             typer.echo(f"{k}: {v}")
 
 
+from .bench_cmd import bench  # noqa: E402
+
+app.command()(bench)
+
+
 def main():  # pragma: no cover
     app()

@@ -23,13 +23,15 @@ _TABLE_INDICES = (("eta_phi", "η_φ [deg]", "{:.3f}"), ("eta_sigma", "η_σ [N]
                   ("std", "std [N]", "{:.2f}"), ("max", "max [N]", "{:.1f}"), ("min", "min [N]", "{:.1f}"))
 
 
-def _open_sinks(plan, csv_path, json_path, json_stdout):
+def _open_sinks(plan, csv_path, json_path, json_stdout, mcap_path):
     """Open every output before simulating: an unwritable path fails now, with nothing run."""
-    from pantotaichi.sweep_io import CsvSink, JsonSink, Sinks
-    paths = [Path(p).resolve() for p in (csv_path, json_path) if p is not None]
+    from pantotaichi.sweep_io import ArchiveSink, CsvSink, JsonSink, Sinks
+    paths = [Path(p).resolve() for p in (csv_path, json_path, mcap_path) if p is not None]
     if len(set(paths)) < len(paths):
-        raise ValueError("--csv and --json-out name the same file")
+        raise ValueError("--csv, --json-out and --mcap must name different files")
     sinks = Sinks()
+    if mcap_path is not None:
+        sinks.add(ArchiveSink, mcap_path, plan)
     if csv_path is not None:
         sinks.add(CsvSink, csv_path)
     if json_path is not None:
@@ -41,11 +43,12 @@ def _open_sinks(plan, csv_path, json_path, json_stdout):
 
 def _run_with_progress(plan, sinks, show: bool, preview_rows: int):
     """Run the sweep with a rich progress bar on stderr, advanced per block of steps."""
-    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                               TimeElapsedColumn, TimeRemainingColumn)
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+    from pantotaichi.sweep_io import ArchiveSink
     from pantotaichi.sweep_run import run_sweep
+    archive = next((s.writer for s in sinks.items if isinstance(s, ArchiveSink)), None)
     if not show:
-        return run_sweep(plan, sinks, None, preview_rows)
+        return run_sweep(plan, sinks, None, preview_rows, archive)
     columns = (TextColumn(f"sweep {plan.n_instances} instances"), BarColumn(),
                TextColumn("{task.percentage:>5.1f} %"), TimeElapsedColumn(), TextColumn("ETA"),
                TimeRemainingColumn())
@@ -55,7 +58,7 @@ def _run_with_progress(plan, sinks, show: bool, preview_rows: int):
         def tick(done, total):
             bar.update(task, completed=done, total=total)
 
-        return run_sweep(plan, sinks, tick, preview_rows)
+        return run_sweep(plan, sinks, tick, preview_rows, archive)
 
 
 def _print_table(plan, outcome) -> None:
@@ -106,6 +109,8 @@ def sweep(
     csv: Optional[Path] = typer.Option(None, "--csv", help="write one CSV row per instance"),
     json_out: Optional[Path] = typer.Option(None, "--json-out", help="write a JSON document"),
     json_stdout: bool = typer.Option(False, "--json", help="print the JSON document on stdout (no table)"),
+    mcap: Optional[Path] = typer.Option(None, "--mcap", help="archive histories, beam snapshots and indices "
+                                                             "(MCAP; replay with pantotaichi replay)"),
     rows: int = typer.Option(50, help="instances shown in the table"),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="progress bar on stderr"),
 ):
@@ -115,7 +120,7 @@ def sweep(
                 "elements_per_span": elements_per_span, "t_end": t_end, "window_start": window_start,
                 "start": start, "variant": variant, "chunk_size": chunk_size}
     plan = make_plan(set_, file, settings, param)
-    sinks = _open_sinks(plan, csv, json_out, json_stdout)
+    sinks = _open_sinks(plan, csv, json_out, json_stdout, mcap)
     try:
         outcome = _run_with_progress(plan, sinks, progress, rows)
     except BaseException:
@@ -124,7 +129,7 @@ def sweep(
     sinks.finish(outcome.summary())
     if not json_stdout:
         _print_table(plan, outcome)
-    for label, path in (("csv", csv), ("json", json_out)):
+    for label, path in (("csv", csv), ("json", json_out), ("mcap", mcap)):
         if path is not None:
             err_console.print(f"wrote {label}: {path}", markup=False, highlight=False, soft_wrap=True)
     if outcome.interrupted:

@@ -194,10 +194,12 @@ class RunSettings:
             ws = min(DEFAULT_WINDOW_START, 0.5 * (base.t_run + self.t_end))
         return Timeline(t_end=self.t_end, window_start=ws, start=self.start)
 
-    def engine_config(self) -> EngineConfig:
-        """Engine settings of a sweep: no beam snapshots, indices only (memory per chunk)."""
+    def engine_config(self, snapshots: bool = False) -> EngineConfig:
+        """Engine settings of a sweep: indices only (memory per chunk); beam snapshots
+        (every 10 output samples, the engine default) only when they are archived."""
         return EngineConfig(dt=self.dt, precision=self.precision, backend=self.backend,
-                            snapshot_every=0, keep_histories=False)
+                            snapshot_every=EngineConfig.snapshot_every if snapshots else 0,
+                            keep_histories=False)
 
     def validate(self) -> None:
         """One-line ``ValueError`` for a bad setting."""

@@ -164,3 +164,28 @@ class Sinks:
     def abort(self) -> None:
         for s in self.items:
             s.abort()
+
+
+class ArchiveSink:
+    """MCAP archive of the sweep (:mod:`pantotaichi.io.mcap_io`): the engine's histories
+    stream in through ``writer.chunk_sink`` (see ``sweep_run.run_chunk``) and every
+    instance's indices sit in its done mark, so rows need not be written here. The
+    header records the sweep's axes; each instance's metadata its spec and key (its
+    index in the sweep)."""
+
+    def __init__(self, path, plan):
+        from .io.mcap_io import ArchiveWriter
+        s = plan.settings
+        config = s.engine_config(snapshots=True) if s.engine != "reference" else None
+        self.writer = ArchiveWriter(path, params=plan.params, variant=s.variant, timeline=s.timeline(),
+                                    engine=s.engine, config=config, elements_per_span=s.elements_per_span,
+                                    n_planned=plan.n_instances, extra={"sweep": plan.describe()})
+
+    def write(self, rows: list) -> None:
+        """Nothing to do: the writer already holds the chunk's histories and done marks."""
+
+    def finish(self, summary: dict) -> None:
+        self.writer.close(interrupted=bool(summary.get("interrupted")))
+
+    def abort(self) -> None:
+        self.writer.abort()

@@ -56,24 +56,36 @@ def steps_per_instance(plan: SweepPlan) -> int:
     return step_plan(plan.settings.timeline(), plan.settings.dt).n_steps
 
 
-def run_chunk(plan: SweepPlan, first: int, specs: list, progress=None) -> list:
-    """Simulate one chunk; returns its rows. ``progress(done_steps)`` per block of steps."""
+def run_chunk(plan: SweepPlan, first: int, specs: list, progress=None, archive=None) -> list:
+    """Simulate one chunk; returns its rows. ``progress(done_steps)`` per block of steps.
+
+    ``archive``: an :class:`~pantotaichi.io.mcap_io.ArchiveWriter`; histories stream into it
+    as the engine produces them, and each instance is marked done after the chunk.
+    """
     s = plan.settings
     model = build_model(specs, chunk_parameters(plan, specs), s.variant, s.elements_per_span, s.timeline())
+    keys = list(range(first, first + len(specs)))
+    on_chunk = archive.chunk_sink(model, keys) if archive is not None else None
     if s.engine == "reference":
-        results = engines.simulate(model, engine="reference")
+        results = engines.simulate(model, engine="reference", on_chunk=on_chunk)
     else:
         # The probe checked each axis's ends; combinations of them (e.g. max kb at max
         # speed) can only show up in a chunk, so its own extreme instances are rechecked.
         check_stability(model.subset(extreme_instances(model)), s.dt)
-        results = engines.simulate(model, engine=s.engine, config=s.engine_config(),
-                                   progress=(lambda done, total: progress(done)) if progress else None)
-    return [result_row(first + j, model.specs[j], r) for j, r in enumerate(results)]
+        results = engines.simulate(model, engine=s.engine, config=s.engine_config(archive is not None),
+                                   progress=(lambda done, total: progress(done)) if progress else None,
+                                   on_chunk=on_chunk)
+    if archive is not None:
+        for key, r in zip(keys, results):
+            r.meta.update(instance=key, key=key)
+            archive.mark_done(key, r)
+    return [result_row(key, model.specs[j], r) for j, (key, r) in enumerate(zip(keys, results))]
 
 
-def run_sweep(plan: SweepPlan, sink, progress=None, preview_rows: int = 50) -> SweepOutcome:
+def run_sweep(plan: SweepPlan, sink, progress=None, preview_rows: int = 50, archive=None) -> SweepOutcome:
     """Run every chunk of ``plan``, streaming rows to ``sink.write(rows)``.
 
+    ``archive`` (optional MCAP writer, see :func:`run_chunk`) receives the histories.
     ``progress(done, total)`` is called per block of engine steps with counts of
     instance-steps (so the bar and its ETA move evenly across chunks). A
     KeyboardInterrupt ends the sweep after the last finished chunk: the outcome says
@@ -87,7 +99,7 @@ def run_sweep(plan: SweepPlan, sink, progress=None, preview_rows: int = 50) -> S
         for first, specs in chunks(plan):
             base = first * n_steps
             tick = (lambda done, b=base, k=len(specs): progress(b + k * done, total)) if progress else None
-            rows = run_chunk(plan, first, specs, tick)
+            rows = run_chunk(plan, first, specs, tick, archive)
             sink.write(rows)
             out.n_done += len(rows)
             out.n_diverged += sum(r["status"] != "ok" for r in rows)

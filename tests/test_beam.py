@@ -76,7 +76,7 @@ def test_gravity_sag_is_nodally_exact():
 def test_support_reference_heights_lift_the_line_rigidly():
     # With no weight, raising both support references by Δh moves the span rigidly by Δh
     # (K q = Σ k_s Δh e_i has the solution q = Δh at every y dof, 0 slopes): exact.
-    mesh = simply_supported(4, support_stiffness=5e6, mass_per_length=RHO_A)
+    mesh = simply_supported(4, support_stiffness=5e6)
     free = line.LineMesh(mesh.params, mesh.n_elements, mesh.element_length, mesh.n_dof, mesh.mass_band,
                          mesh.beam_stiffness_band, mesh.support_dof, mesh.support_x, np.zeros(mesh.n_dof))
     q = free.static_profile(1.0, np.full(2, 2e-3))
@@ -104,9 +104,12 @@ def test_natural_frequencies_converge_at_fourth_order():
     assert all(np.all(err > 0) for err in errs)
     ratio = errs[1] / errs[2]
     assert np.all(np.abs(np.log2(ratio) - 4) < 0.15), ratio
-    # fine mesh: the O(h⁴) constant C = err·(n_el/n)⁴ ≈ 1e-3·... bounds the error
+    # the constant of err ≈ C (n h/L)⁴ is the same for every mode (≈ 0.07 for ω) and
+    # predicts the 32-element errors from the 16-element ones to the same ±10 %
+    c = errs[2] * (16 / n) ** 4
+    assert np.ptp(c) < 0.1 * c.mean(), c
     fine = ss_frequencies(32, 4) / exact - 1
-    assert np.all(fine < 1e-5), fine
+    assert np.allclose(fine, c * (n / 32) ** 4, rtol=0.1), fine
 
 
 def test_model_supports_give_simply_supported_frequencies():
@@ -192,8 +195,8 @@ def fryba_midspan(t, P, v, n_modes=199):
 @pytest.mark.parametrize("speed", [120 / 3.6, 60.0])   # α = v/v_cr ≈ 0.49 and 0.87
 def test_moving_force_matches_fryba(speed):
     # Reference: Frýba (1999) §1.3, modal series above, n_modes 199 (tail < 1e-9 of δ).
-    # Model errors: FE frequency error of mode 1 on 16 elements ~1e-7 (O(h⁴), test
-    # above); higher modes contribute ∝ n⁻⁵ of the static deflection and are poorly
+    # Model errors: FE frequency error of mode 1 on 16 elements ≈ 0.07/16⁴ = 1e-6
+    # (O(h⁴), test above); higher modes contribute ∝ n⁻⁵ of the static deflection and are poorly
     # resolved past n ≈ n_el/2 = 8: ≤ Σ_{n>8} n⁻⁵ ≈ 6e-5; support compliance
     # P/(2k_s)/δ_st = 1e-6; solver rtol 1e-9. Tolerance: 2e-4 of the static δ_st.
     mesh = simply_supported(16, rayleigh_alpha=0.0, rayleigh_beta=0.0)

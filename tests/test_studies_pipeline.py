@@ -10,6 +10,7 @@ import pytest
 from typer.testing import CliRunner
 
 from pantotaichi.model import Timeline
+from pantotaichi.studies import runner
 from pantotaichi.studies.montecarlo import run_monte_carlo, run_scan
 from pantotaichi.studies.runner import quick_config, run_specs, spec
 from pantotaichi_cli.main import app
@@ -17,9 +18,12 @@ from pantotaichi_cli.main import app
 TINY = ["--engine", "numpy", "--quick", "--t-end", "3.22"]
 
 
-def test_reproduce_quick_writes_report_and_summary(tmp_path):
+def test_reproduce_quick_writes_report_and_summary(tmp_path, monkeypatch):
+    # --quick with an even shorter protocol (0.1 s of running, statistics over all of it)
+    # so the whole pipeline (≈ 16 launches) fits in well under a minute
+    monkeypatch.setattr(runner, "QUICK_TIMELINE", Timeline(t_end=3.1, window_start=3.0))
     out = tmp_path / "rep"
-    res = CliRunner().invoke(app, ["reproduce", *TINY, "--json", "--out", str(out)])
+    res = CliRunner().invoke(app, ["reproduce", "--engine", "numpy", "--quick", "--json", "--out", str(out)])
     assert res.exit_code == 0, res.output
     data = json.loads(res.stdout)
     for key in ("table2", "table4", "table5", "table8", "sensitivity_ranking", "wall_s"):

@@ -70,3 +70,20 @@ def test_ctrl_c_exits_130_and_keeps_finished_chunks(tmp_path, monkeypatch):
     assert "Traceback" not in result.output
     rows = list(csv.DictReader(csv_path.open()))
     assert [(r["instance"], float(r["kb"])) for r in rows] == [("0", 3000.0)]
+
+
+def test_mcap_archive_holds_every_chunk(tmp_path):
+    from pantotaichi.io.replay import read_archive
+    csv_path, mcap_path = tmp_path / "r.csv", tmp_path / "r.mcap"
+    result = CliRunner().invoke(app, ["sweep", "--set", "kb=3000,4000", *SHORT, "--chunk-size", "1",
+                                      "--csv", str(csv_path), "--mcap", str(mcap_path)])
+    assert result.exit_code == 0, result.output
+    meta, results = read_archive(mcap_path, strict=True)
+    assert meta["archive"]["finished"] == [0, 1] and not meta["archive"]["interrupted"]
+    assert meta["sweep"]["axes"] == {"kb": [3000.0, 4000.0]}
+    rows = list(csv.DictReader(csv_path.open()))
+    n_samples = round((3.05 - 3.0) * 1000) + 1   # static start at t_r = 3 s, 1 kHz
+    for row, r in zip(rows, results):
+        assert r.strip_force.shape == (n_samples, 2)
+        assert math.isclose(r.indices["eta_sigma"], float(row["eta_sigma"]), rel_tol=1e-12)
+        assert r.meta["spec"]["kb"] == float(row["kb"])

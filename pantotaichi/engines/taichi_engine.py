@@ -7,7 +7,9 @@ backend actually used is reported in ``Result.meta["backend"]``.
 """
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
 import time
 
 import numpy as np
@@ -18,6 +20,7 @@ from ..config import EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 
 _STATE = {"key": None, "arch": None, "kernels": {}}
 
@@ -35,8 +38,9 @@ def init_backend(backend: str = "cpu", precision: str = "f64") -> str:
     if _STATE["key"] == key:
         return _STATE["arch"]
     fp = ti.f64 if precision == "f64" else ti.f32
-    ti.init(arch=archs[backend], default_fp=fp, enable_fallback=True, offline_cache=True,
-            log_level=ti.WARN)
+    with contextlib.redirect_stdout(sys.stderr):      # ti.init prints "Starting on arch=..."
+        ti.init(arch=archs[backend], default_fp=fp, enable_fallback=True, offline_cache=True,
+                log_level=ti.WARN)
     arch = ti.lang.impl.current_cfg().arch.name
     if precision == "f64" and arch == "metal":
         raise ValueError("the metal backend has no f64: use --precision f32")

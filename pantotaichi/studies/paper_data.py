@@ -44,3 +44,18 @@ TABLE8 = {
 SENSITIVITY_RANKING = {  # §4.3 / Fig 18: first-ranked parameter per index (+10 % OAT)
     "eta_phi": "lk", "eta_sigma": "kb", "eta_U": "kb",
 }
+TABLE3_CHANGES_PCT = {  # §3.3: 4 el./span, 0.2 ms vs 8 el./span, 0.1 ms (baseline of Table 3)
+    "eta_phi": 0.07, "eta_sigma": 0.13, "eta_U": 1.15,
+}
+F0_CHECK_MAX_ABS_PCT = {  # §4.1: largest |change| over F0 ±30 %
+    "eta_phi": 0.40, "eta_sigma": 0.04, "eta_U": 0.31,
+}
+TABLE6_MEAN_IMPROVEMENT_PCT = {  # §4.3 text beside Table 6
+    "eta_phi": 37.59, "eta_sigma": 23.20, "eta_U": 44.22,
+}
+SENSITIVITY_SIGNS = {  # §4.1 / Figs 8–10 text: sign of the effect of a positive perturbation
+    ("l0", "eta_phi"): -1, ("l0", "eta_U"): +1,
+    ("lk", "eta_phi"): +1, ("lk", "eta_U"): +1,                         # "a moderate reduction in lk ..."
+    ("kb", "eta_phi"): +1, ("kb", "eta_sigma"): +1, ("kb", "eta_U"): +1,  # "increasing kb ... all three"
+    ("cb", "eta_sigma"): -1, ("cb", "eta_U"): -1,
+}

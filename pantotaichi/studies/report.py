@@ -50,7 +50,8 @@ def table3_md(t3: dict) -> list:
     return ["## Table 3 — convergence (adverse, 120 km/h)", "",
             "Ours (dt is the fixed engine step; the paper halves ode15s's max step):", ""] + \
         _table(["el./span", "dt [ms]", *NAMES.values(), *(f"Δ{k} vs finest [%]" for k in NAMES)], rows) + \
-        [f"Largest change vs the finest run: {t3['max_abs_change_pct']:.3f} % (paper: ≤ 1.2 %).", "",
+        [f"Largest change vs the finest run: {t3['max_abs_change_pct']:.3f} % (paper: "
+         f"{max(pd.TABLE3_CHANGES_PCT.values()):.2f} %).", "",
          "Paper:", ""] + _table(["el./span", "max step [ms]", *NAMES.values()], paper)
 
 
@@ -64,8 +65,9 @@ def sensitivity_md(s: dict) -> list:
         _table(["index", "our ranking by |trend|", "paper's first (Fig 18, +10 %)"], rank)
     if "f0_check" in s:
         m = s["f0_check"]["max_abs_pct"]
-        out += [f"F0 ±30 % check, largest |change|: η_φ {m['eta_phi']:.2f} %, η_σ {m['eta_sigma']:.2f} %, "
-                f"η_U {m['eta_U']:.2f} % (paper: 0.40 %, 0.04 %, 0.31 %).", ""]
+        pm = pd.F0_CHECK_MAX_ABS_PCT
+        out += ["F0 ±30 % check, largest |change| [%] (ours / paper): " +
+                ", ".join(f"{NAMES[k]} {m[k]:.2f} / {pm[k]:.2f}" for k in INDEX_KEYS), ""]
     if s.get("diverged"):
         out += [f"Diverged perturbations (excluded): {s['diverged']}", ""]
     return out
@@ -95,8 +97,11 @@ def robustness_md(rob: dict, t7: dict, t8: dict) -> list:
     for k in INDEX_KEYS:
         s = rob["summary"][k]
         pr = pd.TABLE6["improvement_range_pct"][k]
-        rows6.append([NAMES[k], "%.3f ± %.3f" % s["baseline_mean_sd"], "%.3f ± %.3f" % s["optimised_mean_sd"],
-                      f"{s['improvement_range'][0]:.2f}–{s['improvement_range'][1]:.2f}", f"{pr[0]:.2f}–{pr[1]:.2f}"])
+        pb, po = pd.TABLE6["baseline_mean_sd"][k], pd.TABLE6["optimised_mean_sd"][k]
+        rows6.append([NAMES[k], "%.3f ± %.3f" % s["baseline_mean_sd"], "%.3f ± %.3f" % pb,
+                      "%.3f ± %.3f" % s["optimised_mean_sd"], "%.3f ± %.3f" % po,
+                      f"{s['improvement_mean']:.2f} ({s['improvement_range'][0]:.2f}–{s['improvement_range'][1]:.2f})",
+                      f"{pd.TABLE6_MEAN_IMPROVEMENT_PCT[k]:.2f} ({pr[0]:.2f}–{pr[1]:.2f})"])
     cnt = rob["first_ranked_counts"]
     rows18 = [[NAMES[k], ", ".join(f"{p}: {n}" for p, n in cnt[k]["first"].items()),
                " > ".join(cnt[k]["modal_order"]) + f" ({cnt[k]['modal_order_count']}/{len(rob['seeds'])})",
@@ -107,7 +112,8 @@ def robustness_md(rob: dict, t7: dict, t8: dict) -> list:
               _f(pd.TABLE8[c][k][1]), _f(t8[c][k]["change_pct"], "+.2f"), _f(pd.TABLE8[c][k][2], "+.2f")]
              for c in t8 for k in INDEX_KEYS]
     return ["## Table 6 — friction seeds (support heights fixed)", ""] + \
-        _table(["index", "baseline mean ± sd", "optimised mean ± sd", "improvement range [%]", "paper"], rows6) + \
+        _table(["index", "baseline mean ± sd", "paper", "optimised mean ± sd", "paper",
+                "improvement mean (range) [%]", "paper"], rows6) + \
         ["### Fig 18 — +10 % ranking per seed", ""] + \
         _table(["index", "seeds ranking first", "most common order", "paper's first"], rows18) + \
         ["## Table 7 — weight sets (fixed optimised design)", ""] + \
@@ -128,6 +134,12 @@ def directions_md(summary: dict) -> list:
             checks.append((f"{c}: optimised design lowers {NAMES[k]}", summary["table8"][c][k]["change_pct"] < 0))
     for k, p in pd.SENSITIVITY_RANKING.items():
         checks.append((f"{p} ranks first for {NAMES[k]}", summary["sensitivity_ranking"][k][0] == p))
+    for (p, k), sign in pd.SENSITIVITY_SIGNS.items():
+        ours = summary["sensitivity"]["trend"][p][k]
+        checks.append((f"trend of {NAMES[k]} in {p} has sign {sign:+d}", ours * sign > 0))
+    pear = summary["table5"].get("pearson_pitch_diff_before")
+    if pear is not None:
+        checks.append(("φ4 and F1 − F2 anti-correlated before optimisation (Pearson < 0)", pear < 0))
     for k, paper_r in pd.TABLE4["r"].items():
         ours = summary["table4"]["r"][k]
         same = (ours == 0 and paper_r == 0) or ours * paper_r > 0
