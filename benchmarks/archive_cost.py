@@ -3,10 +3,11 @@
     python benchmarks/archive_cost.py --engine numpy --n 64 --run-time 0.5
     python benchmarks/archive_cost.py --engine taichi --n 256 --run-time 2.0
 
-Runs the same ensemble without and with the archive (plain, archived, plain again; the
-better plain run is the baseline, so a first-run compile does not count as archive cost)
-and reports the time spent inside the archive writer separately from the end-to-end
-difference, which is noisy on a shared machine. Engine compile time is reported apart.
+Runs the same ensemble alternately without and with the archive (plain, archived, ...,
+plain); the fastest run of each kind is the estimate, so a first-run compile and load
+from other processes do not count as archive cost. Reports the wall time spent inside
+the archive writer, and the end-to-end wall and process-CPU differences (the wall
+difference is noisy on a shared machine). Engine compile time is reported apart.
 """
 from __future__ import annotations
 
@@ -35,13 +36,14 @@ def ensemble(n: int, run_time: float, elements_per_span: int):
 
 
 def timed_plain(model, engine, config):
-    t0 = time.perf_counter()
+    """(wall [s], process CPU [s], meta) of a run without archive."""
+    t0, c0 = time.perf_counter(), time.process_time()
     res = simulate(model, engine=engine, config=config)
-    return time.perf_counter() - t0, res[0].meta
+    return time.perf_counter() - t0, time.process_time() - c0, res[0].meta
 
 
-def timed_archived(model, engine, config, path, deflection_every):
-    """End-to-end time and the part spent in the writer (open, chunks, done marks, close)."""
+def timed_archived(model, engine, config, path, deflection_every, layout):
+    """(wall [s], process CPU [s], wall in the writer [s]: open, chunks, done marks, close)."""
     spent = [0.0]
     cls = mcap_io.ArchiveWriter
     originals = {name: getattr(cls, name) for name in ("__init__", "mark_done", "close", "chunk_sink")}
@@ -59,9 +61,10 @@ def timed_archived(model, engine, config, path, deflection_every):
         setattr(cls, name, timing(originals[name]))
     cls.chunk_sink = lambda self, *a, **k: timing(originals["chunk_sink"](self, *a, **k))
     try:
-        t0 = time.perf_counter()
-        mcap_io.simulate_archived(model, path, engine=engine, config=config, deflection_every=deflection_every)
-        return time.perf_counter() - t0, spent[0]
+        t0, c0 = time.perf_counter(), time.process_time()
+        mcap_io.simulate_archived(model, path, engine=engine, config=config, deflection_every=deflection_every,
+                                  layout=layout)
+        return time.perf_counter() - t0, time.process_time() - c0, spent[0]
     finally:
         for name, func in originals.items():
             setattr(cls, name, func)
@@ -76,24 +79,34 @@ def main() -> None:
     ap.add_argument("--snapshot-every", type=int, default=10, help="beam snapshot every n samples")
     ap.add_argument("--deflection-every", type=int, default=1, help="archive every n-th snapshot")
     ap.add_argument("--elements-per-span", type=int, default=4)
+    ap.add_argument("--layout", default="auto", choices=mcap_io.LAYOUTS, help="archive message layout")
+    ap.add_argument("--repeat", type=int, default=2, help="archived runs (plain runs: one more)")
     args = ap.parse_args()
     model = ensemble(args.n, args.run_time, args.elements_per_span)
     config = EngineConfig(dt=args.dt, snapshot_every=args.snapshot_every, steps_per_launch=1000)
+    plain, archived = [], []
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "sweep.mcap"
-        plain1, meta = timed_plain(model, args.engine, config)
-        archived, writer = timed_archived(model, args.engine, config, path, args.deflection_every)
-        plain2, _ = timed_plain(model, args.engine, config)
+        for _ in range(args.repeat):   # alternate, so load from other processes hits both
+            *times, meta = timed_plain(model, args.engine, config)
+            plain.append(times)
+            archived.append(timed_archived(model, args.engine, config, path, args.deflection_every, args.layout))
+        *times, _ = timed_plain(model, args.engine, config)
+        plain.append(times)
         size = path.stat().st_size
-    plain = min(plain1, plain2)
+    # the least disturbed run of each kind is the estimate (the machine is shared)
+    p_wall, p_cpu = min(w for w, _ in plain), min(c for _, c in plain)
+    a_wall, a_cpu = min(a[0] for a in archived), min(a[1] for a in archived)
+    writer = min(a[2] for a in archived)
     inst_s = args.n * (model.timeline.t_end - model.timeline.t_start)
     out = {"engine": args.engine, "backend": meta.get("backend"), "n_instances": args.n,
-           "simulated_s_per_instance": model.timeline.t_end - model.timeline.t_start, "dt": args.dt,
+           "simulated_s_per_instance": round(model.timeline.t_end - model.timeline.t_start, 6), "dt": args.dt,
            "nodes": model.line.n_dof // 2, "snapshot_every": args.snapshot_every,
-           "deflection_every": args.deflection_every, "compile_s": meta.get("compile_s"),
-           "plain_wall_s": [round(plain1, 3), round(plain2, 3)], "archived_wall_s": round(archived, 3),
-           "writer_s": round(writer, 3), "writer_overhead_pct": round(100 * writer / plain, 1),
-           "end_to_end_overhead_pct": round(100 * (archived - plain) / plain, 1),
+           "deflection_every": args.deflection_every, "layout": args.layout, "compile_s": meta.get("compile_s"),
+           "plain_wall_s": [round(w, 3) for w, _ in plain], "archived_wall_s": [round(a[0], 3) for a in archived],
+           "writer_s": round(writer, 3), "writer_overhead_pct": round(100 * writer / p_wall, 1),
+           "end_to_end_wall_overhead_pct": round(100 * (a_wall - p_wall) / p_wall, 1),
+           "end_to_end_cpu_overhead_pct": round(100 * (a_cpu - p_cpu) / p_cpu, 1),
            "file_bytes": size, "bytes_per_instance_second": round(size / inst_s),
            "machine": system_info()["machine"], "cpu_count": system_info()["cpu_count"]}
     print(json.dumps(out, indent=2))

@@ -1,10 +1,10 @@
 """Peak memory of a chunked sweep vs its size (issue 6, item 4; numbers in docs/cli.md).
 
 Each measurement runs in a fresh subprocess: a sweep of ``n_chunks × chunk`` instances
-(numpy engine, 1 s of running at dt = 1 ms, 1000 samples per instance) streamed to a CSV file, once with ``--chunk-size chunk``
-and once as a single chunk. Reported: the tracemalloc peak of Python/numpy allocations
-during ``run_sweep`` [MiB] and the process's max RSS [MiB] (which includes the
-interpreter and imports, ~constant).
+(numpy engine, 1 s of running at dt = 1 ms, 1000 samples per instance) streamed to a CSV
+file, once with ``chunk_size = chunk`` and once as a single chunk. Reported: the
+tracemalloc peak of Python/numpy allocations during ``run_sweep`` [MiB] and the
+process's max RSS [MiB] (which includes the interpreter and imports, ~105 MiB).
 
     python benchmarks/sweep_memory.py              # chunk 16; 1 2 4 8 chunks; t_end 4 s, dt 1 ms
     python benchmarks/sweep_memory.py --chunk 8 --chunks 1 2 4 --t-end 3.5
@@ -26,7 +26,10 @@ n, chunk, t_end, dt = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3]), fl
 plan = make_plan([f"friction_seed=0:{n - 1}:{n}"], settings={"engine": "numpy", "dt": dt,
                  "t_end": t_end, "chunk_size": chunk})
 # warm-up: lazy imports (scipy.signal in the indices, ...) must not count as sweep memory
-run_sweep(make_plan(settings={"engine": "numpy", "dt": 2e-4, "t_end": 3.02}), type("N", (), {"write": lambda s, r: None})())
+class Discard:
+    def write(self, rows):
+        pass
+run_sweep(make_plan(settings={"engine": "numpy", "dt": 2e-4, "t_end": 3.02}), Discard())
 with tempfile.TemporaryDirectory() as d:
     sink = CsvSink(f"{d}/r.csv")
     tracemalloc.start()

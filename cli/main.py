@@ -31,7 +31,7 @@ app.command("reproduce")(_reproduce)
 @app.command()
 @guarded
 def validate(
-    engine: str = typer.Option("reference", help="reference | numpy | taichi"),
+    engine: str = typer.Option("taichi", help="taichi | numpy | reference (the reference result is in docs/parameters.md)"),
     start: str = typer.Option("raise", help="raise (paper protocol) | static"),
     json_out: bool = typer.Option(False, "--json", help="print a JSON object"),
 ):

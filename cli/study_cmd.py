@@ -183,7 +183,7 @@ def _write(path: Optional[Path], obj) -> None:
         path.write_text(json.dumps(_jsonable(obj), indent=1), encoding="utf-8")
 
 
-REPRODUCE_KEYS = ("table2", "table4", "table5", "table7", "table8", "sensitivity_ranking", "config",
+REPRODUCE_KEYS = ("table2", "table3", "table4", "table5", "table7", "table8", "sensitivity_ranking", "config",
                   "step_wall_s", "wall_s", "report")
 
 

@@ -12,15 +12,16 @@ from typing import List, Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from .common import err_console, guarded
 
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, the shell convention for Ctrl-C
 
-_TABLE_INDICES = (("eta_phi", "η_φ [deg]", "{:.3f}"), ("eta_sigma", "η_σ [N]", "{:.2f}"),
-                  ("eta_U", "η_U [%]", "{:.2f}"), ("mean", "mean [N]", "{:.1f}"),
-                  ("std", "std [N]", "{:.2f}"), ("max", "max [N]", "{:.1f}"), ("min", "min [N]", "{:.1f}"))
+# The table fits 80 columns with a few axes; max/min and the rest are in the files.
+_TABLE_INDICES = (("eta_phi", "η_φ\n[deg]", "{:.3f}"), ("eta_sigma", "η_σ\n[N]", "{:.2f}"),
+                  ("eta_U", "η_U\n[%]", "{:.2f}"), ("mean", "mean\n[N]", "{:.1f}"))
 
 
 def _open_sinks(plan, csv_path, json_path, json_stdout, mcap_path):
@@ -62,19 +63,26 @@ def _run_with_progress(plan, sinks, show: bool, preview_rows: int):
 
 
 def _print_table(plan, outcome) -> None:
-    """Indices of the first instances (user units); the files hold every row."""
+    """Indices of the first instances (user units); the files hold every row.
+
+    Only axes with several values get a column (one-point axes go in the caption), so
+    the table fits 80 columns for the usual two or three axes.
+    """
+    from rich import box
+    varying = [n for n, v in plan.axes.items() if len(v) > 1]
+    fixed = [f"{n} = {_fmt(v[0])}" for n, v in plan.axes.items() if len(v) == 1]
     table = Table(title=f"sweep: {outcome.n_done} of {outcome.n_total} instances "
-                        f"({outcome.n_diverged} diverged)")
-    axes = list(plan.axes)
-    table.add_column("#", justify="right")
-    for name in axes:
-        table.add_column("speed [km/h]" if name == "speed" else name, justify="right")
-    table.add_column("status")
+                        f"({outcome.n_diverged} diverged)", caption=", ".join(fixed) or None,
+                  box=box.SIMPLE_HEAD)
+    table.add_column("#", justify="right", no_wrap=True)
+    for name in varying:
+        table.add_column(escape("speed\n[km/h]" if name == "speed" else name), justify="right", no_wrap=True)
+    table.add_column("status", no_wrap=True)
     for _, title, _ in _TABLE_INDICES:
-        table.add_column(title, justify="right")
+        table.add_column(escape(title), justify="right", no_wrap=True)  # "[deg]" is not markup
     for row in outcome.preview:
         cells = [str(row["instance"])]
-        cells += [_fmt(row["speed_kmh" if n == "speed" else n]) for n in axes]
+        cells += [_fmt(row["speed_kmh" if n == "speed" else n]) for n in varying]
         cells.append(row["status"])
         cells += [fmt.format(row[k]) if row[k] == row[k] else "nan" for k, _, fmt in _TABLE_INDICES]
         table.add_row(*cells)
@@ -96,7 +104,7 @@ def sweep(
     param: List[str] = typer.Option([], "--param", metavar="SECTION.FIELD=VALUE",
                                     help="physical parameter override, e.g. line.lead_spans=3"),
     engine: Optional[str] = typer.Option(None, help="taichi | numpy | reference \\[default: taichi]"),
-    backend: Optional[str] = typer.Option(None, help="taichi backend: cpu | gpu | cuda | vulkan | metal | auto"),
+    backend: Optional[str] = typer.Option(None, help="taichi backend: cpu | gpu | cuda | vulkan | auto"),
     precision: Optional[str] = typer.Option(None, help="f64 | f32 (f32: taichi only)"),
     dt: Optional[float] = typer.Option(None, help="time step \\[s], must divide 1 ms \\[default: 1e-4]"),
     elements_per_span: Optional[int] = typer.Option(None, help="beam elements per 8 m span \\[default: 4]"),

@@ -39,15 +39,19 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def serve_run(grpc_port: int, web_port: int) -> str:
-    """Simulate into a served recording; returns the viewer URL (data stays buffered)."""
+def serve_run(grpc_port: int, web_port: int):
+    """Simulate into a served recording; returns the viewer URL and the logger.
+
+    The gRPC server buffers the recording for viewers connecting later, and lives as long
+    as the logger's recording stream: the caller keeps the logger until the screenshot.
+    """
     model = build_model([InstanceSpec(speed=120 / 3.6, scenario="adverse")],
                         timeline=Timeline(t_end=3.6, window_start=3.2))
     logger = RerunLogger(model, "serve", grpc_port=grpc_port, recording_id="web-viewer-screenshot")
     simulate(model, engine="numpy", config=EngineConfig(dt=2e-4, snapshot_every=10), on_chunk=logger)
     logger.close()
     rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=logger.url)
-    return f"http://127.0.0.1:{web_port}/?url={urllib.parse.quote(logger.url, safe='')}"
+    return f"http://127.0.0.1:{web_port}/?url={urllib.parse.quote(logger.url, safe='')}", logger
 
 
 def hold_page(viewer_url: str, hold_s: float) -> str:
@@ -94,10 +98,11 @@ def main() -> None:
     ap.add_argument("--budget-ms", type=int, default=15000, help="virtual time after the page loaded")
     ap.add_argument("--hold-s", type=float, default=25.0, help="real seconds for the WASM viewer to start")
     args = ap.parse_args()
-    url = serve_run(free_port(), free_port())
+    url, logger = serve_run(free_port(), free_port())
     time.sleep(1.0)   # let the HTTP server thread start listening
     screenshot(args.chromium, hold_page(url, args.hold_s), args.out, args.window_size, args.budget_ms)
     print(f"{url} -> {args.out}")
+    logger.stop()   # shuts the gRPC server down
 
 
 if __name__ == "__main__":

@@ -12,7 +12,8 @@ slowest, the last fastest (``itertools.product``), so instance ``i`` of a sweep 
 by the axes alone and a chunked or sharded run numbers instances identically.
 
 Everything here runs *before* any simulation, so that a bad input fails with one line
-and nothing is written (issue 6, item 3). Execution lives in :mod:`pantotaichi.sweep_run`.
+and nothing is written (issue 6, item 3); the checks that need a model (line coverage,
+stability) are in :mod:`pantotaichi.sweep_checks`, execution in :mod:`pantotaichi.sweep_run`.
 """
 from __future__ import annotations
 
@@ -28,7 +29,6 @@ import numpy as np
 from . import params as params_mod
 from .config import EngineConfig
 from .engines import ENGINES
-from .line import n_spans_for
 from .model import VARIANTS, InstanceSpec, Timeline
 from .params import Parameters
 from .scenario import SCENARIOS
@@ -43,7 +43,7 @@ SWEEP_PARAMETERS = {
     "support_factor": ("float", "-"), "static_uplift": ("float", "N"),
 }
 PRECISIONS = ("f64", "f32")
-BACKENDS = ("cpu", "gpu", "cuda", "vulkan", "metal", "auto")
+BACKENDS = ("cpu", "gpu", "cuda", "vulkan", "auto")   # as engines.taichi_engine.init_backend
 PARAM_SECTIONS = {f.name: f for f in fields(Parameters)}
 MAX_CHANGE_RATIO = 0.30  # optimiser bound on a design change ratio r (paper: ±30 %)
 DEFAULT_WINDOW_START = 3.2  # [s], Timeline default (SPEC §2.4)
@@ -160,6 +160,8 @@ def check_axis(name: str, values: list) -> None:
     """Reject impossible values one by one (InstanceSpec.validate is per field, so checking
     each axis value alone covers the whole cartesian product at the cost of its sum)."""
     for v in values:
+        if name == "scenario":
+            check_name(v, SCENARIOS, "scenario")
         if name in ("friction_seed", "height_seed") and v < 0:
             raise ValueError(f"{name} must be ≥ 0, got {v}")
         try:
@@ -194,12 +196,16 @@ class RunSettings:
             ws = min(DEFAULT_WINDOW_START, 0.5 * (base.t_run + self.t_end))
         return Timeline(t_end=self.t_end, window_start=ws, start=self.start)
 
-    def engine_config(self, snapshots: bool = False) -> EngineConfig:
-        """Engine settings of a sweep: indices only (memory per chunk); beam snapshots
-        (every 10 output samples, the engine default) only when they are archived."""
+    def engine_config(self, archived: bool = False) -> EngineConfig:
+        """Engine settings of a sweep: indices only, no beam snapshots (memory per chunk).
+
+        ``archived``: histories and snapshots (every 10 output samples, the engine
+        default) are streamed to an MCAP archive, whose done mark checks the sample count
+        against the result's histories, so the chunk keeps them until it is marked done.
+        """
         return EngineConfig(dt=self.dt, precision=self.precision, backend=self.backend,
-                            snapshot_every=EngineConfig.snapshot_every if snapshots else 0,
-                            keep_histories=False)
+                            snapshot_every=EngineConfig.snapshot_every if archived else 0,
+                            keep_histories=archived)
 
     def validate(self) -> None:
         """One-line ``ValueError`` for a bad setting."""
@@ -386,169 +392,6 @@ def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
         overrides.setdefault(section, {})[fname] = value
     params = apply_param_overrides(Parameters(), overrides)
     plan = SweepPlan(axes, run, params)
+    from .sweep_checks import check_plan   # imports this module: after the plan is built
     check_plan(plan)
     return plan
-
-
-# ---------------------------------------------------------------- checks before running
-def _extreme(plan: SweepPlan, name: str, default: float) -> float:
-    """Largest value [SI] of ``name`` over the sweep (the default when not swept)."""
-    values = plan.axes.get(name)
-    if not values:
-        return default
-    return max(spec_kwargs(name, v)[name] for v in values)
-
-
-def sweep_line_spans(plan: SweepPlan) -> int:
-    """Spans of line the whole sweep needs (its fastest instance and largest l0)."""
-    tl = plan.settings.timeline()
-    l0 = 0.0 if plan.settings.variant == "lumped" else _extreme(plan, "l0", plan.params.pantograph.half_spacing)
-    travel = _extreme(plan, "speed", InstanceSpec().speed) * (tl.t_end - tl.t_run)
-    return n_spans_for(plan.params.line, travel, l0)
-
-
-def chunk_parameters(plan: SweepPlan, specs) -> Parameters:
-    """Parameters for one chunk whose line has as many spans as the whole sweep's.
-
-    ``build_model`` sizes the line for the chunk's own fastest instance; padding
-    ``trail_spans`` (line beyond the last contact) makes every chunk build the same mesh,
-    so an instance's result does not depend on which chunk it ran in.
-    """
-    lp = plan.params.line
-    tl = plan.settings.timeline()
-    resolved = [s.resolved(plan.params) for s in specs]
-    l0 = 0.0 if plan.settings.variant == "lumped" else max(s.l0 for s in resolved)
-    travel = max(s.speed for s in resolved) * (tl.t_end - tl.t_run)
-    pad = sweep_line_spans(plan) - n_spans_for(lp, travel, l0)
-    if pad <= 0:
-        return plan.params
-    return replace(plan.params, line=replace(lp, trail_spans=lp.trail_spans + pad))
-
-
-def check_line_coverage(plan: SweepPlan) -> None:
-    """Every contact stays on the line for the whole run (SPEC §2.2 line layout).
-
-    The rear strip starts at s0 − l0 with s0 = lead_spans · span; the front strip ends at
-    s0 + v_max (t_end − t_r) + l0, which must stay within the line that ``build_model``
-    sizes as ``n_spans_for`` spans.
-    """
-    lp = plan.params.line
-    tl = plan.settings.timeline()
-    l0 = _extreme(plan, "l0", plan.params.pantograph.half_spacing)
-    if plan.settings.variant == "lumped":
-        l0 = 0.0  # one equivalent contact at the reference position
-    v_max = _extreme(plan, "speed", InstanceSpec().speed)
-    if lp.span <= 0 or lp.lead_spans < 0 or lp.trail_spans < 0:
-        raise ValueError(f"line.span must be > 0 and line.lead_spans, line.trail_spans ≥ 0 "
-                         f"(got {lp.span:g}, {lp.lead_spans}, {lp.trail_spans})")
-    s0 = lp.lead_spans * lp.span
-    if s0 - l0 <= 0:
-        raise ValueError(f"the rear contact would start off the line: s0 − l0 = {s0 - l0:g} m "
-                         f"(line.lead_spans = {lp.lead_spans}, span = {lp.span:g} m, l0 = {l0:g} m)")
-    travel = v_max * (tl.t_end - tl.t_run)
-    length = sweep_line_spans(plan) * lp.span
-    if s0 + travel + l0 > length:
-        raise ValueError(f"the front contact would run off the line end: it reaches "
-                         f"{s0 + travel + l0:.3f} m of a {length:g} m line")
-
-
-def check_time_step(plan: SweepPlan) -> None:
-    """dt divides the 1 ms output interval, and is within the scheme's stability limit."""
-    from .engines.common import step_plan
-    s = plan.settings
-    if s.engine != "reference":
-        step_plan(s.timeline(), s.dt)
-        check_stability(probe_model(plan), s.dt)
-
-
-STABILITY_TOL = 1e-6  # ρ ≤ 1 + tol counts as stable, as in engines.stability.max_stable_dt
-
-
-def unstable_instances(model, dt: float) -> list:
-    """Instances of ``model`` whose linearised IMEX step at dt [s] has spectral radius
-    ρ > 1 + tol (``pantotaichi.engines.stability``, docs/scheme.md).
-
-    One ρ evaluation per instance at the requested dt (~0.1 s) instead of the bisection
-    for the limit (~5 s): the limit is only computed for the error message.
-    """
-    from .engines.stability import spectral_radius
-    return [i for i in range(model.n_instances) if spectral_radius(model, dt, i) > 1 + STABILITY_TOL]
-
-
-def stability_limit(model, instances=None) -> float:
-    """Largest stable dt [s] over ``instances`` of ``model`` (all when None)."""
-    from .engines.stability import max_stable_dt
-    idx = range(model.n_instances) if instances is None else instances
-    return min(float(max_stable_dt(model, i)) for i in idx)
-
-
-def check_stability(model, dt: float) -> None:
-    """One-line ``ValueError`` when dt [s] exceeds the stability limit of any instance."""
-    bad = unstable_instances(model, dt)
-    if bad:
-        limit = stability_limit(model, bad)
-        spec = model.specs[bad[0]]
-        raise ValueError(f"dt = {dt:g} s is above the stability limit {limit:.3g} s of the scheme "
-                         f"(e.g. kb = {spec.kb:g} N/m, speed = {spec.speed / KMH:g} km/h); "
-                         f"use --dt {_nice_dt(limit):g} or smaller")
-
-
-def extreme_instances(model) -> list:
-    """Instances at the ends of the parameters the stability bound depends on most: the
-    spring-box stiffness kb, damping cb, support factor α_s and speed (per chunk check)."""
-    picks = {0}
-    arrays = [model.speed, model.support_factor]
-    if model.variant == "multibody":
-        arrays += [model.design["kb"], model.design["cb"]]
-    for a in arrays:
-        picks |= {int(np.argmax(a)), int(np.argmin(a))}
-    return sorted(picks)
-
-
-def _nice_dt(limit: float) -> float:
-    """Largest dt ≤ limit of the form 1 ms / k with k = 1, 2, 4, 5 × 10^j (divides 1 ms and
-    prints as a short decimal: 5e-4, 2.5e-4, 2e-4, 1e-4, ...)."""
-    for j in range(0, 7):
-        for k in (1, 2, 4, 5):
-            dt = 1e-3 / (k * 10**j)
-            if dt <= limit * (1 + 1e-12):
-                return dt
-    return 1e-3 / 10**7
-
-
-def probe_model(plan: SweepPlan):
-    """A small model of the sweep's corner instances (each axis at its min and max, the
-    others at their first value): what the stability bound depends on, at the cost of
-    2 × n_axes instances instead of the whole sweep."""
-    from .model import build_model
-    first = {n: v[0] for n, v in plan.axes.items()}
-    picks = [dict(first)]
-    for name, values in plan.axes.items():
-        ends = values if SWEEP_PARAMETERS[name][0] == "str" else [min(values), max(values)]
-        picks.extend(dict(first, **{name: v}) for v in ends)
-    unique = {tuple(sorted(p.items())): p for p in picks}.values()
-    specs = []
-    for p in unique:
-        kw = {}
-        for n, v in p.items():
-            kw.update(spec_kwargs(n, v))
-        specs.append(InstanceSpec(**kw))
-    s = plan.settings
-    return build_model(specs, plan.params, s.variant, s.elements_per_span, s.timeline())
-
-
-def check_engine_available(engine: str) -> None:
-    """The chosen engine's module is importable (the taichi engine is optional)."""
-    if engine == "taichi":
-        import importlib.util
-        if importlib.util.find_spec("pantotaichi.engines.taichi_engine") is None:
-            raise ValueError("the taichi engine is not available in this build; use --engine numpy")
-        if importlib.util.find_spec("taichi") is None:
-            raise ValueError("taichi is not installed; use --engine numpy")
-
-
-def check_plan(plan: SweepPlan) -> None:
-    """All checks that must pass before the first instance is simulated."""
-    check_engine_available(plan.settings.engine)
-    check_line_coverage(plan)
-    check_time_step(plan)

@@ -176,7 +176,7 @@ class ArchiveSink:
     def __init__(self, path, plan):
         from .io.mcap_io import ArchiveWriter
         s = plan.settings
-        config = s.engine_config(snapshots=True) if s.engine != "reference" else None
+        config = s.engine_config(archived=True) if s.engine != "reference" else None
         self.writer = ArchiveWriter(path, params=plan.params, variant=s.variant, timeline=s.timeline(),
                                     engine=s.engine, config=config, elements_per_span=s.elements_per_span,
                                     n_planned=plan.n_instances, extra={"sweep": plan.describe()})

@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 
 from . import engines
 from .model import build_model
-from .sweep import SweepPlan, check_stability, chunk_parameters, extreme_instances
+from .sweep import SweepPlan
+from .sweep_checks import check_stability, chunk_parameters, extreme_instances
 from .sweep_io import result_row
 
 

@@ -37,7 +37,7 @@ class MovingLoadResponse(NamedTuple):
 
 def moving_load_response(mesh, support_factor, forces, speed, x0, t_end, *, t_eval=None,
                          rtol: float = 1e-9, atol: float = 1e-12, max_step: float = np.inf,
-                         method: str = "Radau") -> MovingLoadResponse:
+                         method: str = "BDF") -> MovingLoadResponse:
     """Line alone under point forces F_i moving at constant speed (SPEC §2.2, §2.3).
 
     Integrates M_c q̈ + C_c q̇ + K_c q = Σ_i N(ξ_i(t))ᵀ F_i from rest (q = q̇ = 0, i.e.
@@ -46,7 +46,9 @@ def moving_load_response(mesh, support_factor, forces, speed, x0, t_end, *, t_ev
     wire. M_c, K_c(α_s), C_c(α_s) are the model's own (``mesh.mass_band``,
     ``mesh.stiffness_band``, ``mesh.damping_band``). The system is linear, so the
     Jacobian is the constant [[0, I], [−M⁻¹K, −M⁻¹C]] and a stiff method at tight
-    tolerances gives the truth to ~rtol.
+    tolerances gives the truth to ~rtol. Without damping every FE mode that a node
+    crossing excites (up to ~1e5 rad/s) must be resolved in time, which is slow: with the
+    model's Rayleigh β_R ≈ 1e-4 s they are overdamped and the solver steps over them.
 
     Returns a :class:`MovingLoadResponse` at ``t_eval`` (default: 501 points on [0, t_end]).
     """

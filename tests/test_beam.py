@@ -179,47 +179,83 @@ def test_band_storage_round_trip():
 
 # ------------------------------------------------------------------ moving force
 
-def fryba_midspan(t, P, v, n_modes=199):
-    """Frýba's undamped moving constant force on a simply supported beam, at x = L/2 [m]:
-    y = Σ 2PL³/(EIπ⁴n⁴) [sin nΩt − (nΩ/ω_n) sin ω_n t]/(1 − (nΩ/ω_n)²) sin(nπ/2), Ω = πv/L
-    (positive down)."""
-    n = np.arange(1, n_modes + 1, 2)[:, None]          # even modes vanish at midspan
-    om = np.pi * v / SPAN
-    wn = (n * np.pi / SPAN) ** 2 * np.sqrt(EI / RHO_A)
+def modal_deflection(t, x, P, v, alpha=0.0, beta=0.0, n_modes=199):
+    """Modal solution of a simply supported beam under a constant force P moving at v
+    from x = 0 at t = 0, beam at rest, Rayleigh damping C = αM + βK (ζ_n = α/(2ω_n) +
+    βω_n/2), positive down [m]. Each mode obeys q̈ + 2ζω q̇ + ω² q = (2P/ρAL) sin(nΩt),
+    Ω = πv/L, solved exactly from rest; for α = β = 0 this is Frýba's (1999, eq. 1.30)
+    y = Σ 2PL³/(EIπ⁴n⁴) [sin nΩt − (nΩ/ω_n) sin ω_n t]/(1 − (nΩ/ω_n)²) sin(nπx/L)."""
+    n = np.arange(1, n_modes + 1)[:, None]
+    nu = n * np.pi * v / SPAN
+    w = (n * np.pi / SPAN) ** 2 * np.sqrt(EI / RHO_A)
+    z = alpha / (2 * w) + beta * w / 2
+    f0 = 2 * P / (RHO_A * SPAN)
+    den = (w**2 - nu**2) ** 2 + (2 * z * w * nu) ** 2
+    a_s, a_c = f0 * (w**2 - nu**2) / den, -f0 * 2 * z * w * nu / den       # particular part
+    root = np.sqrt((z**2 - 1).astype(complex))                             # over/underdamped alike
+    r1, r2 = w * (-z + root), w * (-z - root)
+    c1 = (r2 * a_c - a_s * nu) / (r1 - r2)                                 # q(0) = q̇(0) = 0
+    c2 = -a_c - c1
+    qn = a_s * np.sin(nu * t) + a_c * np.cos(nu * t) + (c1 * np.exp(r1 * t) + c2 * np.exp(r2 * t)).real
+    return np.sum(qn * np.sin(n * np.pi * x / SPAN), axis=0)
+
+
+def test_modal_reference_reduces_to_fryba_undamped():
+    # The damped modal reference (used below) against Frýba's undamped closed form typed
+    # out separately: identical series, so round-off only.
+    v, P = 120 / 3.6, 1000.0
+    t = np.linspace(0, SPAN / v, 101)
+    n = np.arange(1, 200, 2)[:, None]
+    om, wn = np.pi * v / SPAN, (n * np.pi / SPAN) ** 2 * np.sqrt(EI / RHO_A)
     r = n * om / wn
-    amp = 2 * P * SPAN**3 / (EI * np.pi**4 * n**4)
-    terms = amp * (np.sin(n * om * t) - r * np.sin(wn * t)) / (1 - r**2) * np.sin(n * np.pi / 2)
-    return terms.sum(axis=0)
+    fryba = np.sum(2 * P * SPAN**3 / (EI * np.pi**4 * n**4) * (np.sin(n * om * t) - r * np.sin(wn * t))
+                   / (1 - r**2) * np.sin(n * np.pi / 2), axis=0)
+    assert np.allclose(modal_deflection(t, SPAN / 2, P, v), fryba, rtol=0, atol=1e-12 * np.max(fryba))
 
 
-@pytest.mark.parametrize("speed", [120 / 3.6, 60.0])   # α = v/v_cr ≈ 0.49 and 0.87
-def test_moving_force_matches_fryba(speed):
-    # Reference: Frýba (1999) §1.3, modal series above, n_modes 199 (tail < 1e-9 of δ).
-    # Model errors: FE frequency error of mode 1 on 16 elements ≈ 0.07/16⁴ = 1e-6
-    # (O(h⁴), test above); higher modes contribute ∝ n⁻⁵ of the static deflection and are poorly
-    # resolved past n ≈ n_el/2 = 8: ≤ Σ_{n>8} n⁻⁵ ≈ 6e-5; support compliance
-    # P/(2k_s)/δ_st = 1e-6; solver rtol 1e-9. Tolerance: 2e-4 of the static δ_st.
-    mesh = simply_supported(16, rayleigh_alpha=0.0, rayleigh_beta=0.0)
+def _moving_force_error(speed, alpha, beta, **solver):
+    mesh = simply_supported(16, rayleigh_alpha=alpha, rayleigh_beta=beta)
     P = 1000.0
     t_pass = SPAN / speed
     t = np.linspace(0, t_pass, 201)
-    res = moving_load_response(mesh, 1.0, [-P], speed, [0.0], t_pass, t_eval=t)
+    res = moving_load_response(mesh, 1.0, [-P], speed, [0.0], t_pass, t_eval=t, **solver)
     mid = np.argmin(np.abs(res.node_x - SPAN / 2))
-    ref = -fryba_midspan(t, P, speed)
+    ref = -modal_deflection(t, SPAN / 2, P, speed, alpha, beta)
     d_st = P * SPAN**3 / (48 * EI)
-    err = np.max(np.abs(res.deflection[:, mid] - ref)) / d_st
-    assert err < 2e-4, err
-    # the dynamic amplification is real (so the test is not a quasi-static one)
-    assert np.max(np.abs(ref)) > 1.1 * d_st
+    assert np.max(np.abs(ref)) > 1.1 * d_st     # dynamic amplification: not a quasi-static test
+    return np.max(np.abs(res.deflection[:, mid] - ref)) / d_st
+
+
+@pytest.mark.parametrize("speed", [120 / 3.6, 60.0])   # α = v/v_cr ≈ 0.49 and 0.87
+def test_moving_force_matches_modal_solution_with_rayleigh_damping(speed):
+    # Reference: modal_deflection with the model's Rayleigh α_R = 0.0125 1/s, β_R = 1e-4 s
+    # (SPEC §6), which damps the FE modes above ~1e4 rad/s so the stiff solver can step
+    # over them. Model errors: FE frequency error of mode 1 on 16 elements ≈ 0.07/16⁴ =
+    # 1e-6 (O(h⁴), test above); mode n's dynamic part is ∝ (Ω/ω_1) n⁻⁵ of the static
+    # deflection and modes past n ≈ n_el/2 = 8 are poorly resolved: ≤ Σ_{n>8} n⁻⁵ ≈
+    # 6e-5; support compliance P/(2k_s)/δ_st = 1e-6; solver rtol 1e-9. Tolerance 1e-4.
+    err = _moving_force_error(speed, 0.0125, 1e-4)
+    assert err < 1e-4, err
+
+
+@pytest.mark.slow
+def test_moving_force_matches_fryba_undamped():
+    # Reference: Frýba's undamped solution (α = β = 0). Undamped, the FE modes up to
+    # ~2e5 rad/s that every node crossing excites must be resolved in time (≈ 30 s of
+    # solve_ivp). Same model error budget as above (1e-4) plus the global error of the
+    # loosened solver (rtol 1e-7 over ~1e4 undamped periods of the highest modes:
+    # ≈ 1e-7 · 1e4 = 1e-3). Tolerance 2e-3.
+    err = _moving_force_error(120 / 3.6, 0.0, 0.0, rtol=1e-7, atol=1e-11)
+    assert err < 2e-3, err
 
 
 def test_moving_loads_superpose_and_damping_dissipates():
     # Linearity: two forces give the sum of the single-force responses (to solver rtol).
     # Rayleigh damping α_R M + β_R K only removes energy: the free vibration after the
     # load leaves decays (checked on the beam energy ½vᵀMv + ½qᵀKq at two later times).
-    mesh = line.build_line(LineParams(), n_spans=3, elements_per_span=4)
-    v, t_end = 30.0, 1.2
-    t = np.linspace(0, t_end, 121)
+    mesh = line.build_line(LineParams(), n_spans=2, elements_per_span=4)
+    v, t_end = 40.0, 0.6
+    t = np.linspace(0, t_end, 61)
     a = moving_load_response(mesh, 1.0, [100.0], v, [0.0], t_end, t_eval=t)
     b = moving_load_response(mesh, 1.0, [80.0], v, [-0.3], t_end, t_eval=t)
     ab = moving_load_response(mesh, 1.0, [100.0, 80.0], v, [0.0, -0.3], t_end, t_eval=t)
@@ -237,7 +273,7 @@ def test_convective_term_is_the_time_derivative_of_the_wire_height():
     # SPEC §2.3: d/dt [N(ξ(t)) q_e(t)] = N q̇_e + (v/L_e) N′ q_e. Check contact.wire_at's
     # ẏ_c against a central difference of y_c along a moving-load response (dense
     # solution, step τ = 1e-5 s: O(τ² · d³y/dt³) ≈ 1e-9 m/s, far below |ẏ_c| ~ 1e-3).
-    mesh = simply_supported(8, rayleigh_alpha=0.0, rayleigh_beta=0.0, support_stiffness=5e6)
+    mesh = simply_supported(8, support_stiffness=5e6)   # model Rayleigh damping: fast solve
     v, tau = 25.0, 1e-5
     tc = np.array([0.101, 0.173, 0.229])
     t = np.sort(np.concatenate([tc - tau, tc, tc + tau]))

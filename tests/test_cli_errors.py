@@ -7,12 +7,23 @@ from __future__ import annotations
 
 import os
 
-import pytest
 from typer.testing import CliRunner
 
 from pantotaichi_cli.main import app
 
 SHORT = ["--engine", "numpy", "--dt", "2e-4", "--t-end", "3.05", "--no-progress"]
+
+
+def one_line_error(result, match: str) -> str:
+    """Exit code 2, one non-empty stderr line ``error: ...`` containing ``match``, no traceback."""
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("error: ")
+    assert match in lines[0], lines[0]
+    assert "Traceback" not in result.output
+    assert result.stdout == ""
+    return lines[0]
 
 
 def run_bad(tmp_path, args, match):
@@ -21,15 +32,9 @@ def run_bad(tmp_path, args, match):
     out.mkdir()
     result = CliRunner().invoke(app, ["sweep", *args, "--csv", str(out / "r.csv"),
                                       "--json-out", str(out / "r.json")])
-    assert result.exit_code == 2, result.output
-    lines = [line for line in result.stderr.splitlines() if line.strip()]
-    assert len(lines) == 1, result.stderr
-    assert lines[0].startswith("error: ")
-    assert match in lines[0], lines[0]
-    assert "Traceback" not in result.output
-    assert result.stdout == ""
+    line = one_line_error(result, match)
     assert os.listdir(out) == []
-    return lines[0]
+    return line
 
 
 def test_unknown_parameter_did_you_mean(tmp_path):
@@ -137,3 +142,13 @@ def test_unwritable_output_checked_before_running(tmp_path, monkeypatch):
     assert result.stderr.strip().splitlines() == [
         f"error: cannot write {tmp_path / 'missing' / 'r.json'}: directory {tmp_path / 'missing'} does not exist"]
     assert os.listdir(out) == []   # the CSV opened first was removed again
+
+
+def test_change_ratio_outside_30_percent(tmp_path, monkeypatch):
+    # The optimiser's design box is ±30 % (paper §4.2); a study given r = +35 % for kb
+    # must stop before simulating anything.
+    monkeypatch.chdir(tmp_path)
+    result = CliRunner().invoke(app, ["study", "robustness", "--engine", "numpy", "--quick",
+                                      "--r", "0.1,0,0.35,0"])
+    one_line_error(result, "[-0.30, 0.30]")
+    assert os.listdir(tmp_path) == []

@@ -29,12 +29,12 @@ class JsonDecoderFactory:
         return json.loads if message_encoding == "json" else None
 
 
-@pytest.fixture(scope="module")
-def streamed(tmp_path_factory):
+@pytest.fixture(scope="module", params=["samples", "blocks"])
+def streamed(request, tmp_path_factory):
     """Two instances archived chunk by chunk while the engine runs (every 2nd snapshot)."""
     model = build_model(SPECS, timeline=TIMELINE)
     path = tmp_path_factory.mktemp("mcap") / "run.mcap"
-    with ArchiveWriter.for_model(path, model, "numpy", CONFIG, deflection_every=2) as w:
+    with ArchiveWriter.for_model(path, model, "numpy", CONFIG, deflection_every=2, layout=request.param) as w:
         results = simulate(model, engine="numpy", config=CONFIG, on_chunk=w.chunk_sink(model))
         for i, r in enumerate(results):
             w.mark_done(i, r)
@@ -73,21 +73,29 @@ def test_metadata_holds_parameters_seeds_and_run_settings(streamed):
 
 
 def test_archive_decodes_with_mcap_and_ros2_decoders(streamed):
-    _, results, path = streamed
+    model, results, path = streamed
+    r1, n_chunks = results[1], 3              # 1500 steps in launches of 500
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory(), JsonDecoderFactory()])
         summary = reader.get_summary()
+        layout = read_archive(path)[0]["layout"]
         assert {c.compression for c in summary.chunk_indexes} == {"zstd"}
-        n_samples = len(results[0].t)
-        n_snaps = len(results[0].deflection_t[::2])
-        assert summary.statistics.message_count == 2 * (n_samples + n_snaps + 1)
+        per_instance = (len(r1.t) + len(r1.deflection_t[::2]) if layout == "samples" else 2 * n_chunks) + 1
+        assert summary.statistics.message_count == 2 * per_instance
         msgs = list(reader.iter_decoded_messages(topics=["/instance_0001/contact"]))
-        assert [m.log_time for _, _, m, _ in msgs] == np.round(results[1].t * 1e9).astype(np.int64).tolist()
-        _, _, _, last = msgs[-1]
-        assert last.t == results[1].t[-1] and list(last.strip_force) == results[1].strip_force[-1].tolist()
-        assert last.total_force == results[1].total_force[-1] and last.pitch == results[1].pitch[-1]
+        assert all(isinstance(m.log_time, int) for _, _, m, _ in msgs)
+        if layout == "samples":
+            assert [m.log_time for _, _, m, _ in msgs] == np.round(r1.t * 1e9).astype(np.int64).tolist()
+            _, _, _, last = msgs[-1]
+            assert last.t == r1.t[-1] and list(last.strip_force) == r1.strip_force[-1].tolist()
+            assert last.total_force == r1.total_force[-1] and last.pitch == r1.pitch[-1]
+        else:
+            decoded = [d for _, _, _, d in msgs]
+            assert np.array_equal(np.concatenate([d.t for d in decoded]), r1.t)
+            assert np.array_equal(np.concatenate([d.strip_force for d in decoded]), r1.strip_force.ravel())
+            assert np.array_equal(np.concatenate([d.total_force for d in decoded]), r1.total_force)
         _, _, _, snap = next(iter(reader.iter_decoded_messages(topics=["/instance_0000/deflection"])))
-        assert list(snap.deflection) == results[0].deflection[0].tolist()
+        assert list(snap.deflection[:len(results[0].node_x)]) == results[0].deflection[0].tolist()
         _, _, _, done = next(iter(reader.iter_decoded_messages(topics=["/instance_0000/done"])))
         assert done["status"] == "ok" and done["indices"]["eta_sigma"] == results[0].indices["eta_sigma"]
         assert {m.name for m in reader.iter_metadata()} == {"pantotaichi", "instance", "summary"}

@@ -78,3 +78,17 @@ def test_seed_study_layout(launches):
     # away (tie, broken by the order l0, lk, kb, cb): lk first, cb last
     assert rk["order"][0] == "lk" and rk["order"][-1] == "cb"
     assert out["first_ranked_counts"]["eta_phi"]["first"]["lk"] == 2
+
+
+def test_convergence_cases_are_the_papers(monkeypatch):
+    from pantotaichi.studies import response
+    seen = []
+
+    def fake(cfg, specs, progress=None):
+        seen.append((cfg.elements_per_span, cfg.engine_config.dt))
+        return [fake_result(s) for s in specs]
+    monkeypatch.setattr(response, "run_specs", fake)
+    out = response.run_convergence(StudyConfig(engine="numpy"))
+    dt = StudyConfig().engine_config.dt
+    assert seen == [(4, dt), (8, dt), (8, dt / 2)]
+    assert out["max_abs_change_pct"] == 0.0          # the fake does not depend on the mesh

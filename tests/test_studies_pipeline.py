@@ -6,7 +6,6 @@ give are not the paper's protocol, only the plumbing and the signs are checked.
 import json
 import math
 
-import pytest
 from typer.testing import CliRunner
 
 from pantotaichi.model import Timeline

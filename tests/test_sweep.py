@@ -76,6 +76,8 @@ def test_did_you_mean():
         make_plan(["kbb=3000"], settings=SHORT)
     with pytest.raises(ValueError, match="did you mean 'engine'"):
         make_plan(settings={"engin": "numpy"})
+    with pytest.raises(ValueError, match=r"unknown scenario 'adverce' \(did you mean 'adverse'\?\)"):
+        make_plan(["scenario=baseline,adverce"], settings=SHORT)
     with pytest.raises(ValueError, match="did you mean 'lead_spans'"):
         make_plan(settings=SHORT, param_args=["line.lead_span=2"])
 

@@ -38,8 +38,13 @@ def step_plan(timeline, dt: float) -> StepPlan:
 
 
 def build_results(model, plan: StepPlan, rec: dict, snaps: np.ndarray, snap_every: int,
-                  status: np.ndarray, reasons: list, meta: dict, extended: bool = False) -> list:
-    """Result objects from recorded arrays: rec[ch] (N, n_t, ...), snaps (N, n_snap, n_nodes)."""
+                  status: np.ndarray, reasons: list, meta: dict, extended: bool = False,
+                  keep_histories: bool = True) -> list:
+    """Result objects from recorded arrays: rec[ch] (N, n_t, ...), snaps (N, n_snap, n_nodes).
+
+    With ``keep_histories=False`` only the indices are kept (histories become empty), so a
+    sweep's memory is bounded by one chunk.
+    """
     t = model.timeline.sample_times()
     node_x = np.arange(model.line.n_dof // 2) * model.line.element_length
     snap_t = t[::snap_every] if snap_every > 0 else np.empty(0)
@@ -53,8 +58,18 @@ def build_results(model, plan: StepPlan, rec: dict, snaps: np.ndarray, snap_ever
                    rec["contact_position"][i], rec["friction"][i], snap_t,
                    snaps[i] if snaps is not None else np.empty((0, len(node_x))), node_x, meta=m)
         r.compute_indices(model.timeline.window_start, model.timeline.sample_rate, extended)
+        if not keep_histories:
+            r = _indices_only(r)
         out.append(r)
     return out
+
+
+def _indices_only(r: Result) -> Result:
+    e = np.empty((0,))
+    k = r.strip_force.shape[1]
+    return Result(e, np.empty((0, k)), e, np.empty((0, k)), np.empty((0, k)), np.empty((0, k)), e,
+                  np.empty((0, r.deflection.shape[1] if r.deflection.ndim == 2 else 0)), r.node_x,
+                  r.indices, r.meta, r.status)
 
 
 class ChunkEmitter:

@@ -109,6 +109,7 @@ def _beam_arrays(model, dt):
     sfac = np.stack([cholesky_banded(line.mass_band + dt / 2 * line.damping_band(f)
                                      + dt**2 / 4 * line.stiffness_band(f), lower=True) for f in factors])
     mfac = cholesky_banded(line.mass_band, lower=True)[None]
+    sfac[:, 0], mfac[:, 0] = 1.0 / sfac[:, 0], 1.0 / mfac[:, 0]   # kernels multiply by 1/L_jj
     return kband, sfac, line.mass_band[None], mfac, group.astype(np.int32)
 
 
@@ -180,7 +181,8 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
     meta = {"engine": "taichi", "backend": arch, "dt": plan.dt, "precision": config.precision,
             "wall_s": wall, "compile_s": compile_s, "n_instances": n,
             "scheme": "imex-heun-trapezoidal", "order": 2}
-    return build_results(model, plan, recs, snap_arr, snap_every, dead > 0, reasons, meta, extended)
+    return build_results(model, plan, recs, snap_arr, snap_every, dead > 0, reasons, meta, extended,
+                         config.keep_histories)
 
 
 def _launch_steps(config, plan, snap_every) -> int:

@@ -37,11 +37,12 @@ def make_kernels(c: dict):
     iarr1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
 
     # every constant is bound in both variants: the kernels' closures must not hold empty cells
-    MASS = WEIGHT = JA = JUA = JB = JUB = SIDES = NZ = None
+    MASS = WEIGHT = JA = JUA = JB = JUB = SIDES = NZ = IM = None
     BS = KR = CPHI = PHI40 = KT = CT = BA = BB = 0.0
     LM = LK = LC = None
     if MULTI:
         MASS, WEIGHT = c["mass"], c["weight"]
+        IM = [1.0 / m for m in MASS]
         JA, JUA, JB, JUB = c["joint_a"], c["joint_ua"], c["joint_b"], c["joint_ub"]
         BS, KR, CPHI, PHI40 = c["bs"], c["kr"], c["cphi"], c["phi40"]
         KT, CT, BA, BB = c["kt"], c["ct"], c["baum_alpha"], c["baum_beta"]
@@ -85,6 +86,7 @@ def make_kernels(c: dict):
         fr = veck(0.0)
         muv = veck(0.0)
         sv = veck(0.0)
+        wire = veck(0.0)
         el = ti.Vector([0] * K)
         nm = ti.Matrix.zero(real, K, 4)
         for i in ti.static(range(K)):
@@ -124,13 +126,14 @@ def make_kernels(c: dict):
                 fi = ti.max(f, 0.0)
             m, mslope_ = interp(mu, s_inst, s)
             F[i] = fi
+            wire[i] = WIRE + yc + r
             muv[i] = m
             sv[i] = s
             if moving:
                 fr[i] = m * fi
             el[i] = e
             nm[i, 0], nm[i, 1], nm[i, 2], nm[i, 3] = n0, n1, n2, n3
-        return F, fr, el, nm, muv, sv
+        return F, fr, el, nm, muv, sv, wire
 
     @ti.func
     def rot(phi, ux, uy):
@@ -183,13 +186,13 @@ def make_kernels(c: dict):
                 for j in ti.static(range(12)):
                     if ti.static(NZ[r][j]):
                         pd += jac[r, j] * v[j]
-                        rhs[r] += jac[r, j] * Q[j] / MASS[j]
+                        rhs[r] += jac[r, j] * Q[j] * IM[j]
                 rhs[r] -= gam[r] - 2 * BA * pd - BB * BB * phi[r]
                 for r2 in ti.static(range(r + 1)):
                     sm = 0.0
                     for j in ti.static(range(12)):
                         if ti.static(NZ[r][j] and NZ[r2][j]):
-                            sm += jac[r, j] * jac[r2, j] / MASS[j]
+                            sm += jac[r, j] * jac[r2, j] * IM[j]
                     a_mat[r, r2] = sm
             lam = chol_solve10(a_mat, rhs)
             for j in ti.static(range(12)):
@@ -197,9 +200,9 @@ def make_kernels(c: dict):
                 for r in ti.static(range(10)):
                     if ti.static(NZ[r][j]):
                         sm -= jac[r, j] * lam[r]
-                acc[j] = sm / MASS[j]
-            acc[12] = Q[12] / MASS[12]
-            acc[13] = Q[13] / MASS[13]
+                acc[j] = sm * IM[j]
+            acc[12] = Q[12] * IM[12]
+            acc[13] = Q[13] * IM[13]
         else:
             up = uplift(des, run, s_inst, t)
             s1 = LK[0] * (q[0] - q[1] - des[s_inst, D_L0]) + LC[0] * (v[0] - v[1])
@@ -240,21 +243,22 @@ def make_kernels(c: dict):
 
     @ti.func
     def band_solve(fac: ti.template(), g, x: ti.template(), s_inst):
-        """In-place solve of L Lᵀ x = b with L in scipy lower band form fac[g, k, j] = L[j+k, j]."""
+        """In-place solve of L Lᵀ x = b with L in scipy lower band form fac[g, k, j] = L[j+k, j],
+        except the diagonal row, which holds 1/L[j, j] (multiplications instead of divisions)."""
         ND = x.shape[1]
         for j in range(ND):
             sm = x[s_inst, j]
             for k in ti.static(range(1, 4)):
                 if j - k >= 0:
                     sm -= fac[g, k, j - k] * x[s_inst, j - k]
-            x[s_inst, j] = sm / fac[g, 0, j]
+            x[s_inst, j] = sm * fac[g, 0, j]
         for jj in range(ND):
             j = ND - 1 - jj
             sm = x[s_inst, j]
             for k in ti.static(range(1, 4)):
                 if j + k < ND:
                     sm -= fac[g, k, j] * x[s_inst, j + k]
-            x[s_inst, j] = sm / fac[g, 0, j]
+            x[s_inst, j] = sm * fac[g, 0, j]
 
     @ti.func
     def band_mv(band: ti.template(), g, x: ti.template(), s_inst, i):
@@ -297,30 +301,50 @@ def make_kernels(c: dict):
                     if dead[s_inst] == 0:
                         step = step0 + kk
                         t = t_start + step * dt
-                        F1, fr1, e1, n1, mu1_, s1_ = contact(s_inst, t, q, v, qc, vc, des, mu, rough, run)
-                        a1 = panto_acc(s_inst, t, q, v, F1, fr1, des, run)
-                        # beam stage: S v2 = (1 − α h/2) M v − K[(β h/2 + h²/4) v + h (q − q0)] + h Q¹
-                        for i in range(ND):
-                            w[s_inst, i] = cw * vc[s_inst, i] + dt * (qc[s_inst, i] - qc0[s_inst, i])
-                        for i in range(ND):
-                            x[s_inst, i] = ((1.0 - 0.5 * ALPHA_R * dt) * band_mv(mband, 0, vc, s_inst, i)
-                                            - band_mv(kband, g, w, s_inst, i))
-                        scatter(x, s_inst, e1, n1, F1, dt)
-                        band_solve(sfac, g, x, s_inst)
-                        for i in range(ND):
-                            qc[s_inst, i] += 0.5 * dt * (vc[s_inst, i] + x[s_inst, i])
-                            vc[s_inst, i] = x[s_inst, i]
-                            x[s_inst, i] = 0.0
-                        q2 = q + dt * v
-                        v2 = v + dt * a1
-                        F2, fr2, e2, n2, mu2_, s2_ = contact(s_inst, t + dt, q2, v2, qc, vc, des, mu, rough, run)
-                        a2 = panto_acc(s_inst, t + dt, q2, v2, F2, fr2, des, run)
-                        q += 0.5 * dt * (v + v2)
-                        v += 0.5 * dt * (a1 + a2)
-                        # velocity correction v_c += h/2 M⁻¹ (Q² − Q¹)
-                        scatter(x, s_inst, e2, n2, F2, 1.0)
-                        scatter(x, s_inst, e1, n1, F1, -1.0)
-                        band_solve(mfac, 0, x, s_inst)
+                        # two stages in a runtime loop: contact and panto_acc are inlined once
+                        a1 = vecp(0.0)
+                        F1 = veck(0.0)
+                        Fn = veck(0.0)
+                        e1 = ti.Vector([0] * K)
+                        n1 = ti.Matrix.zero(real, K, 4)
+                        q2 = q
+                        v2 = v
+                        wire_o = veck(0.0)
+                        mu_o = veck(0.0)
+                        s_o = veck(0.0)
+                        for stage in range(2):
+                            ts = t + stage * dt
+                            qs = q
+                            vs = v
+                            if stage == 1:
+                                qs = q2
+                                vs = v2
+                            F, fr, el, nm, muv, sv, wire = contact(s_inst, ts, qs, vs, qc, vc, des, mu, rough, run)
+                            a = panto_acc(s_inst, ts, qs, vs, F, fr, des, run)
+                            if stage == 0:
+                                # beam: S v2 = (1 − α h/2) M v − K[(β h/2 + h²/4) v + h (q − q0)] + h Q¹
+                                for i in range(ND):
+                                    w[s_inst, i] = cw * vc[s_inst, i] + dt * (qc[s_inst, i] - qc0[s_inst, i])
+                                for i in range(ND):
+                                    x[s_inst, i] = ((1.0 - 0.5 * ALPHA_R * dt) * band_mv(mband, 0, vc, s_inst, i)
+                                                    - band_mv(kband, g, w, s_inst, i))
+                                scatter(x, s_inst, el, nm, F, dt)
+                                band_solve(sfac, g, x, s_inst)
+                                for i in range(ND):
+                                    qc[s_inst, i] += 0.5 * dt * (vc[s_inst, i] + x[s_inst, i])
+                                    vc[s_inst, i] = x[s_inst, i]
+                                    x[s_inst, i] = 0.0
+                                a1, F1, e1, n1 = a, F, el, nm
+                                q2 = q + dt * v
+                                v2 = v + dt * a
+                            else:
+                                q += 0.5 * dt * (v + v2)
+                                v += 0.5 * dt * (a1 + a)
+                                # velocity correction v_c += h/2 M⁻¹ (Q² − Q¹)
+                                scatter(x, s_inst, el, nm, F, 1.0)
+                                scatter(x, s_inst, e1, n1, F1, -1.0)
+                                band_solve(mfac, 0, x, s_inst)
+                                Fn, wire_o, mu_o, s_o = F, wire, muv, sv
                         bad = 0
                         for i in range(ND):
                             vc[s_inst, i] += 0.5 * dt * x[s_inst, i]
@@ -328,7 +352,7 @@ def make_kernels(c: dict):
                             if not (ti.abs(q[j]) < 1e6 and ti.abs(v[j]) < 1e9):   # also catches NaN
                                 bad = 1
                         for i in ti.static(range(K)):
-                            if not (F2[i] < FLIM):
+                            if not (Fn[i] < FLIM):
                                 bad = 1
                         if not (ti.abs(qc[s_inst, NNODE]) < 1.0):
                             bad = 1
@@ -336,7 +360,19 @@ def make_kernels(c: dict):
                             dead[s_inst] = step + 2     # 1 + index of the step that failed
                         elif (step + 1) % rec_every == 0:
                             sample = (step + 1) // rec_every
-                            Fo, fro_, elo_, nmo_, muo, so = contact(s_inst, t + dt, q, v, qc, vc, des, mu, rough, run)
+                            # outputs at the new state: the beam is already final at stage 2, so
+                            # only the strip heights change (the damped law needs the full call)
+                            Fo = veck(0.0)
+                            muo, so = mu_o, s_o
+                            if ti.static(CJ > 0):
+                                Fo, fro_, elo_, nmo_, muo, so, wo_ = contact(s_inst, t + dt, q, v, qc, vc, des,
+                                                                             mu, rough, run)
+                            else:
+                                for i in ti.static(range(K)):
+                                    ys = q[0]
+                                    if ti.static(MULTI):
+                                        ys = q[12 + i]
+                                    Fo[i] = ti.max(KJ * (ys - wire_o[i]), 0.0)
                             r = sample - sample0
                             for i in ti.static(range(K)):
                                 out[s_inst, r, i] = Fo[i]
@@ -365,7 +401,7 @@ def make_kernels(c: dict):
         for s_inst in range(qp.shape[0]):
             q = load_vec(qp, s_inst)
             v = load_vec(vp, s_inst)
-            F, fr, el, nm, mue_, se_ = contact(s_inst, t, q, v, qc, vc, des, mu, rough, run)
+            F, fr, el, nm, mue_, se_, we_ = contact(s_inst, t, q, v, qc, vc, des, mu, rough, run)
             a = panto_acc(s_inst, t, q, v, F, fr, des, run)
             for j in ti.static(range(NP)):
                 acc[s_inst, j] = a[j]

@@ -95,10 +95,7 @@ def decode_contact(payloads: list, n_contacts: int) -> dict:
     if buf.shape[0] and buf.shape[1] != 4 + 8 * width:
         raise ValueError(f"contact messages of {buf.shape[1]} bytes, expected {4 + 8 * width}")
     rows = np.ascontiguousarray(buf[:, 4:]).view("<f8").reshape(-1, width).astype(np.float64)
-    out = {"t": rows[:, 0].copy(), "pitch": rows[:, 1].copy()}
-    for j, key in enumerate(_ARRAYS):
-        out[key] = rows[:, 3 + j * n_contacts: 3 + (j + 1) * n_contacts].copy()
-    return out
+    return rows_to_channels(rows, n_contacts)
 
 
 def decode_deflection(payloads: list) -> tuple:
@@ -112,3 +109,90 @@ def decode_deflection(payloads: list) -> tuple:
     t = np.ascontiguousarray(buf[:, 4:12]).view("<f8").ravel().astype(np.float64)
     y = np.ascontiguousarray(buf[:, 20:]).view("<f8").reshape(-1, n).astype(np.float64)
     return t, y
+
+
+# -- block layout: one message per engine chunk, every field a float64 sequence ------------
+CONTACT_BLOCK_TYPE = "pantotaichi/msg/ContactBlock"
+DEFLECTION_BLOCK_TYPE = "pantotaichi/msg/BeamDeflectionBlock"
+CONTACT_BLOCK_SCHEMA = (b"# n consecutive output samples of one instance; (n, k) fields row-major, k strips\n"
+                        b"float64[] t                 # simulated time [s], (n,)\n"
+                        b"float64[] pitch             # panhead pitch phi4 [rad], (n,)\n"
+                        b"float64[] total_force       # F_sigma [N], (n,)\n"
+                        b"float64[] strip_force       # F_i [N], (n, k)\n"
+                        b"float64[] strip_height      # y_si [m], (n, k)\n"
+                        b"float64[] contact_position  # s_i [m], (n, k)\n"
+                        b"float64[] friction          # mu_i [-], (n, k)\n")
+DEFLECTION_BLOCK_SCHEMA = (b"# m beam snapshots of one instance; deflection row-major (m, n_nodes)\n"
+                           b"float64[] t           # simulated time [s], (m,)\n"
+                           b"float64[] deflection  # vertical displacement y at the nodes [m]\n")
+
+
+def _encode_sequences(arrays: list) -> bytes:
+    """CDR of a message made of non-empty float64 sequences only.
+
+    Each sequence starts 8-aligned: uint32 length, 4 pad bytes (elements align to 8),
+    then the elements, so the next one is 8-aligned again.
+    """
+    parts = [_HEADER.tobytes()]
+    for a in arrays:
+        a = np.ascontiguousarray(a, dtype="<f8").ravel()
+        parts += [np.uint32(a.size).astype("<u4").tobytes(), b"\x00" * 4, a.tobytes()]
+    return b"".join(parts)
+
+
+def _decode_sequences(payload: bytes, n_fields: int) -> list:
+    if payload[:4] != _HEADER.tobytes():
+        raise ValueError("block message without the CDR little-endian header")
+    out, pos = [], 4
+    for _ in range(n_fields):
+        n = int(np.frombuffer(payload, "<u4", 1, pos)[0])
+        start = pos + 8
+        if start + 8 * n > len(payload):
+            raise ValueError("block message shorter than its element counts (corrupted archive)")
+        out.append(np.frombuffer(payload, "<f8", n, start).astype(np.float64))
+        pos = start + 8 * n
+    return out
+
+
+def encode_contact_block(rows: np.ndarray, n_contacts: int) -> bytes:
+    """One ContactBlock from (n, 3 + 4k) rows in :func:`contact_rows` order."""
+    k = n_contacts
+    fields = [rows[:, 0], rows[:, 1], rows[:, 2]] + [rows[:, 3 + j * k: 3 + (j + 1) * k] for j in range(4)]
+    return _encode_sequences(fields)
+
+
+def decode_contact_blocks(payloads: list) -> tuple:
+    """(n, 3 + 4k) rows of consecutive ContactBlocks, and k."""
+    blocks, k = [], None
+    for p in payloads:
+        f = _decode_sequences(p, 7)
+        n = len(f[0])
+        k = len(f[3]) // n if n else k
+        blocks.append(np.column_stack(f[:3] + [a.reshape(n, -1) for a in f[3:]]))
+    if not blocks:
+        return np.empty((0, 3)), k
+    return np.concatenate(blocks), k
+
+
+def encode_deflection_block(t, y) -> bytes:
+    return _encode_sequences([t, y])
+
+
+def decode_deflection_blocks(payloads: list) -> tuple:
+    """t (m,) [s], y (m, n_nodes) [m] of consecutive BeamDeflectionBlocks."""
+    ts, ys = [], []
+    for p in payloads:
+        t, y = _decode_sequences(p, 2)
+        ts.append(t)
+        ys.append(y.reshape(len(t), -1))
+    if not ts:
+        return np.empty(0), None
+    return np.concatenate(ts), np.concatenate(ys)
+
+
+def rows_to_channels(rows: np.ndarray, n_contacts: int) -> dict:
+    """Inverse of :func:`contact_rows`: t, pitch (n,) and the four (n, k) arrays."""
+    out = {"t": rows[:, 0].copy(), "pitch": rows[:, 1].copy()}
+    for j, key in enumerate(_ARRAYS):
+        out[key] = rows[:, 3 + j * n_contacts: 3 + (j + 1) * n_contacts].copy()
+    return out

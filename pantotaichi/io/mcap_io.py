@@ -36,6 +36,10 @@ from .paths import check_writable, partial_path
 FORMAT_VERSION = "1"
 PROFILE = "ros2"
 CHUNK_SIZE = 256 * 1024   # uncompressed bytes per MCAP chunk
+LAYOUTS = ("auto", "samples", "blocks")
+# mcap's Python writer costs ~7 µs per message (NOTES-API), which per-sample messages of a
+# large sweep turn into a noticeable share of a fast engine's wall time
+AUTO_BLOCKS_ABOVE = 16
 _DONE_SCHEMA = json.dumps({"type": "object", "title": "pantotaichi instance_done", "properties": {
     "key": {"type": "integer"}, "status": {"type": "string"},
     "indices": {"type": "object"}, "meta": {"type": "object"}}}).encode()
@@ -84,12 +88,22 @@ class ArchiveWriter:
     the engine produces it; ``mark_done(key, result)`` marks an instance finished;
     ``write_result`` writes a whole finished :class:`~pantotaichi.result.Result`.
     ``deflection_every``: keep every n-th beam snapshot (1 keeps all).
+    ``layout``: ``samples`` (one message per output sample and snapshot: Foxglove plots the
+    fields against time directly), ``blocks`` (one message per engine chunk and instance:
+    ~100x fewer messages, for large sweeps) or ``auto`` (blocks above
+    :data:`AUTO_BLOCKS_ABOVE` planned instances). Replay reads either.
     """
 
     def __init__(self, path, *, params, variant: str, timeline, engine: str, config=None,
-                 elements_per_span=None, deflection_every: int = 1, n_planned=None, extra=None):
+                 elements_per_span=None, deflection_every: int = 1, n_planned=None, extra=None,
+                 layout: str = "auto"):
         if deflection_every < 1:
             raise ValueError(f"deflection_every must be ≥ 1, got {deflection_every}")
+        if layout not in LAYOUTS:
+            raise ValueError(f"unknown archive layout {layout!r}; choose from {LAYOUTS}")
+        if layout == "auto":
+            layout = "blocks" if (n_planned or 0) > AUTO_BLOCKS_ABOVE else "samples"
+        self.layout = layout
         self.path = check_writable(path)
         self.deflection_every = int(deflection_every)
         self.timeline = timeline
@@ -108,7 +122,7 @@ class ArchiveWriter:
                   "backend": cfg.get("backend") if engine == "taichi" else engine, "dt": cfg.get("dt"),
                   "precision": cfg.get("precision", "f64"), "variant": variant,
                   "elements_per_span": elements_per_span, "n_planned": n_planned,
-                  "deflection_every": self.deflection_every,
+                  "deflection_every": self.deflection_every, "layout": layout,
                   "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
                   "timeline": timeline, "params": params, "engine_config": cfg, **(extra or {})}
         self._mcap.add_metadata("pantotaichi", {k: _dumps(v) for k, v in header.items()})
@@ -128,8 +142,13 @@ class ArchiveWriter:
 
     def _channel(self, key: int, kind: str, n_contacts: int = 0) -> int:
         if (key, kind) not in self._channels:
-            if kind == "contact":
+            blocks = self.layout == "blocks"
+            if kind == "contact" and blocks:
+                sid, enc = self._schema(cdr.CONTACT_BLOCK_TYPE, "ros2msg", cdr.CONTACT_BLOCK_SCHEMA), "cdr"
+            elif kind == "contact":
                 sid, enc = self._schema(cdr.CONTACT_TYPE, "ros2msg", cdr.contact_schema(n_contacts)), "cdr"
+            elif kind == "deflection" and blocks:
+                sid, enc = self._schema(cdr.DEFLECTION_BLOCK_TYPE, "ros2msg", cdr.DEFLECTION_BLOCK_SCHEMA), "cdr"
             elif kind == "deflection":
                 sid, enc = self._schema(cdr.DEFLECTION_TYPE, "ros2msg", cdr.DEFLECTION_SCHEMA), "cdr"
             else:
@@ -160,12 +179,20 @@ class ArchiveWriter:
         """Output samples of one instance: t (n,) [s]; pitch (n,), the rest (n, k)."""
         if len(t):
             rows = cdr.contact_rows(t, arrays, n_contacts)
-            self._write(self._channel(key, "contact", n_contacts), t, cdr.encode_contact(rows))
+            channel = self._channel(key, "contact", n_contacts)
+            if self.layout == "blocks":
+                self._write(channel, t[:1], [cdr.encode_contact_block(rows, n_contacts)])
+            else:
+                self._write(channel, t, cdr.encode_contact(rows))
 
     def write_deflection(self, key: int, t, y) -> None:
         """Beam snapshots of one instance: t (m,) [s], y (m, n_nodes) [m] (already decimated)."""
         if len(t):
-            self._write(self._channel(key, "deflection"), t, cdr.encode_deflection(t, y))
+            channel = self._channel(key, "deflection")
+            if self.layout == "blocks":
+                self._write(channel, t[:1], [cdr.encode_deflection_block(t, y)])
+            else:
+                self._write(channel, t, cdr.encode_deflection(t, y))
 
     def chunk_sink(self, model, keys=None, then=None):
         """``on_chunk`` callback writing every chunk of ``model`` (instance i → ``keys[i]``).
@@ -242,12 +269,13 @@ class ArchiveWriter:
 
 
 def write_results(path, model, results, *, engine=None, config=None, keys=None,
-                  deflection_every: int = 1) -> Path:
+                  deflection_every: int = 1, layout: str = "auto") -> Path:
     """Archive finished results of ``model`` (instance i → ``keys[i]``) in one MCAP file."""
     engine = engine or (results[0].meta.get("engine", "unknown") if results else "unknown")
     keys = list(range(len(results))) if keys is None else keys
     node_x = np.arange(model.line.n_dof // 2) * model.line.element_length
-    with ArchiveWriter.for_model(path, model, engine, config, deflection_every=deflection_every) as w:
+    with ArchiveWriter.for_model(path, model, engine, config, deflection_every=deflection_every,
+                                 layout=layout) as w:
         for key, r in zip(keys, results):
             w.write_result(int(key), r, node_x=node_x)
     return Path(path)
@@ -255,7 +283,7 @@ def write_results(path, model, results, *, engine=None, config=None, keys=None,
 
 def simulate_archived(model, path, *, engine: str = "taichi", config=None, batch_size=None,
                       resume: bool = False, deflection_every: int = 1, progress=None, on_chunk=None,
-                      engine_progress=None, extended: bool = False) -> list:
+                      engine_progress=None, extended: bool = False, layout: str = "auto") -> list:
     """Simulate ``model`` in batches and archive it as it goes; returns every Result.
 
     Instance i of ``model`` has key i. ``batch_size`` instances share one ``simulate`` call
@@ -278,7 +306,8 @@ def simulate_archived(model, path, *, engine: str = "taichi", config=None, batch
     todo = [i for i in range(model.n_instances) if i not in previous]
     size = batch_size or max(len(todo), 1)
     results = dict(previous)
-    with ArchiveWriter.for_model(path, model, engine, config, deflection_every=deflection_every) as w:
+    with ArchiveWriter.for_model(path, model, engine, config, deflection_every=deflection_every,
+                                 layout=layout) as w:
         for key, r in previous.items():
             w.write_result(key, r, decimate=False)   # already decimated when first written
         for start in range(0, len(todo), size):

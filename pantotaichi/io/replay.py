@@ -31,6 +31,7 @@ class _Scan:
     instances: dict = field(default_factory=dict)   # key -> instance metadata
     contact: dict = field(default_factory=dict)     # key -> [CDR payload]
     deflection: dict = field(default_factory=dict)
+    schemas: dict = field(default_factory=dict)     # (key, kind) -> message type name
     done: dict = field(default_factory=dict)        # key -> done message
     summary: dict | None = None
     problem: str | None = None
@@ -40,11 +41,13 @@ def _loads(data: dict) -> dict:
     return {k: json.loads(v) for k, v in data.items()}
 
 
-def _dispatch(scan: _Scan, record, channels: dict) -> None:
-    if isinstance(record, Channel):
-        channels[record.id] = record.topic
+def _dispatch(scan: _Scan, record, channels: dict, schemas: dict) -> None:
+    if isinstance(record, Schema):
+        schemas[record.id] = record.name
+    elif isinstance(record, Channel):
+        channels[record.id] = (record.topic, schemas.get(record.schema_id, ""))
     elif isinstance(record, Message):
-        name = channels.get(record.channel_id, "")
+        name, schema = channels.get(record.channel_id, ("", ""))
         parts = name.strip("/").split("/")
         if len(parts) != 2 or not parts[0].startswith("instance_"):
             return   # a foreign channel: not ours to interpret
@@ -53,6 +56,7 @@ def _dispatch(scan: _Scan, record, channels: dict) -> None:
             scan.done[key] = json.loads(record.data)
         elif kind in ("contact", "deflection"):
             getattr(scan, kind).setdefault(key, []).append(record.data)
+            scan.schemas[(key, kind)] = schema
     elif isinstance(record, Metadata):
         if record.name == "pantotaichi":
             scan.header = _loads(record.metadata)
@@ -68,12 +72,11 @@ def scan_archive(path) -> _Scan:
     path = Path(path)
     if not path.is_file():
         raise ArchiveError(f"{path}: no such file")
-    scan, channels = _Scan(), {}
+    scan, channels, schemas = _Scan(), {}, {}
     with open(path, "rb") as f:
         try:
             for record in StreamReader(f, validate_crcs=True).records:
-                if not isinstance(record, Schema):
-                    _dispatch(scan, record, channels)
+                _dispatch(scan, record, channels, schemas)
         except InvalidMagic:
             raise ArchiveError(f"{path}: not an MCAP file") from None
         except EndOfFile:
@@ -94,6 +97,21 @@ def _restore_nan(indices: dict) -> dict:
     return {k: (math.nan if v is None else v) for k, v in indices.items()}
 
 
+def _histories(scan: _Scan, key: int, k: int):
+    """Decoded channels of one instance in either layout (see ``ArchiveWriter``)."""
+    contact, deflection = scan.contact.get(key, []), scan.deflection.get(key, [])
+    if scan.schemas.get((key, "contact")) == cdr.CONTACT_BLOCK_TYPE:
+        rows, _ = cdr.decode_contact_blocks(contact)
+        h = cdr.rows_to_channels(rows.reshape(-1, 3 + 4 * k), k)
+    else:
+        h = cdr.decode_contact(contact, k)
+    if scan.schemas.get((key, "deflection")) == cdr.DEFLECTION_BLOCK_TYPE:
+        snap_t, snaps = cdr.decode_deflection_blocks(deflection)
+    else:
+        snap_t, snaps = cdr.decode_deflection(deflection)
+    return h, snap_t, snaps
+
+
 def _rebuild(scan: _Scan, key: int, finished: bool) -> Result:
     """Result of one instance from its raw messages."""
     inst = scan.instances.get(key, {})
@@ -103,8 +121,7 @@ def _rebuild(scan: _Scan, key: int, finished: bool) -> Result:
     meta = dict(done.get("meta") or {"spec": inst.get("spec", {})}, key=key)
     if finished and done.get("status") == "diverged":
         return diverged_result(meta, meta.get("divergence", "diverged"), k, len(node_x))
-    h = cdr.decode_contact(scan.contact.get(key, []), k)
-    snap_t, snaps = cdr.decode_deflection(scan.deflection.get(key, []))
+    h, snap_t, snaps = _histories(scan, key, k)
     snaps = np.empty((0, len(node_x))) if snaps is None else snaps
     r = Result(h["t"], h["strip_force"], h["pitch"], h["strip_height"], h["contact_position"],
                h["friction"], snap_t, snaps, node_x, meta=meta, status="ok" if finished else "partial")

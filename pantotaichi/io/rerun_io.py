@@ -28,6 +28,7 @@ from .paths import DEFAULT_DIR, check_writable, partial_path
 VIEWER_MODES = ("none", "save", "serve", "spawn")
 APPLICATION_ID = "pantotaichi"
 MM = 1e3   # displayed deflection unit: millimetres per metre
+_STRIP_COLORS = [[230, 60, 60], [250, 170, 30]]   # rear, front
 
 
 def entity(key: int, name: str = "") -> str:
@@ -104,7 +105,9 @@ class RerunLogger:
             self._tmp = partial_path(self.rrd_path)
             self.rec.save(self._tmp, default_blueprint=blueprint)
         elif mode == "serve":
-            self.url = self.rec.serve_grpc(grpc_port=grpc_port, default_blueprint=blueprint)
+            # Rerun allows CORS from "localhost" only; a viewer served on 127.0.0.1 needs this
+            self.url = self.rec.serve_grpc(grpc_port=grpc_port, default_blueprint=blueprint,
+                                           cors_allow_origin=["http://127.0.0.1:*"])
         else:
             self.rec.spawn(default_blueprint=blueprint)
         self.node_x = np.arange(model.line.n_dof // 2) * model.line.element_length
@@ -119,6 +122,14 @@ class RerunLogger:
             self.rec.log(entity(key, "forces"), rr.SeriesLines(names=names), static=True)
             self.rec.log(entity(key, "pitch"), rr.SeriesLines(names=["phi4"]), static=True)
             self.rec.log(entity(key, "friction"), rr.SeriesLines(names=mu_names), static=True)
+            # styles are static so each send_columns row carries geometry only; negative radii
+            # are UI points (the view's x [m] and y [mm] scales differ)
+            self.rec.log(entity(key, "line/deflection"),
+                         rr.LineStrips2D.from_fields(radii=[-1.5], colors=[[70, 130, 230]]), static=True)
+            self.rec.log(entity(key, "line/strips"),
+                         rr.Points2D.from_fields(radii=[-6.0] * k, colors=_STRIP_COLORS[:k], draw_order=10.0,
+                                                 labels=["rear", "front"][:k] if k == 2 else ["strip"]),
+                         static=True)
             table = "\n".join(["| parameter | value |", "|---|---|"] + [f"| {n} | {v} |" for n, v in spec.items()])
             self.rec.log(entity(key, "parameters"), rr.TextDocument(table, media_type="text/markdown"),
                          rr.AnyValues(**spec, variant=self.model.variant), static=True)
@@ -160,12 +171,24 @@ class RerunLogger:
                                   columns=rr.Points2D.columns(positions=pts).partition([k] * len(snap_t)))
 
     def close(self) -> None:
-        """Flush everything to the sink; a saved .rrd is complete at ``rrd_path`` afterwards."""
+        """Flush everything; a saved .rrd is complete at ``rrd_path`` afterwards.
+
+        A ``serve`` sink keeps its gRPC server (and buffered data) up for late viewers
+        until :meth:`stop` or until this logger is garbage-collected.
+        """
+        if self.rec is None:
+            return
+        self.rec.flush()
+        if self.mode == "save":
+            self.rec.disconnect()
+            os.replace(self._tmp, self.rrd_path)
+            self.rec = None
+
+    def stop(self) -> None:
+        """Shut a ``serve``/``spawn`` sink down (a saved recording is closed first)."""
+        self.close()
         if self.rec is not None:
-            self.rec.flush()
-            if self.mode == "save":
-                self.rec.disconnect()
-                os.replace(self._tmp, self.rrd_path)
+            self.rec.disconnect()
             self.rec = None
 
     def abort(self) -> None:

@@ -23,7 +23,7 @@ def heat_map(sens: dict, path) -> str:
     lim = np.nanmax(np.abs(m)) if np.any(np.isfinite(m)) else 1.0
     fig, ax = plt.subplots(figsize=(5.5, 4))
     im = ax.imshow(m, cmap="RdBu_r", vmin=-lim, vmax=lim)
-    ax.set_xticks(range(len(INDEX_KEYS)), [LABELS[k] for k in INDEX_KEYS], fontsize=8)
+    ax.set_xticks(range(len(INDEX_KEYS)), [LABELS[k].replace(" (", "\n(") for k in INDEX_KEYS], fontsize=8)
     ax.set_yticks(range(len(params)), params)
     for i in range(m.shape[0]):
         for j in range(m.shape[1]):

@@ -49,7 +49,7 @@ def table3_md(t3: dict) -> list:
              for r in pd.TABLE3]
     return ["## Table 3 — convergence (adverse, 120 km/h)", "",
             "Ours (dt is the fixed engine step; the paper halves ode15s's max step):", ""] + \
-        _table(["el./span", "dt [ms]", *NAMES.values(), *(f"Δ{k} vs finest [%]" for k in NAMES)], rows) + \
+        _table(["el./span", "dt [ms]", *NAMES.values(), *(f"Δ{v.split()[0]} vs finest [%]" for v in NAMES.values())], rows) + \
         [f"Largest change vs the finest run: {t3['max_abs_change_pct']:.3f} % (paper: "
          f"{max(pd.TABLE3_CHANGES_PCT.values()):.2f} %).", "",
          "Paper:", ""] + _table(["el./span", "max step [ms]", *NAMES.values()], paper)
@@ -156,7 +156,8 @@ def write_report(summary: dict, figures: dict, path) -> str:
              f"(running from {c['t_run']} s, statistics from {c['window_start']} s, start `{c['start']}`), "
              f"{c['elements_per_span']} elements per span. Wall time {summary['wall_s']:.1f} s.", "",
              "Our parameters are not the authors' (unpublished), so magnitudes differ; the "
-             "directions table at the end says which effects keep the paper's sign.", ""]
+             "directions table at the end says which effects keep the paper's sign; "
+             "docs/studies.md discusses what explains the differences.", ""]
     lines += table2_md(summary["table2"]) + table3_md(summary["table3"]) + sensitivity_md(summary["sensitivity"])
     lines += optimisation_md(summary["optimisation"])
     lines += robustness_md(summary["table6"], summary["table7"], summary["table8"])

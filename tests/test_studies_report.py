@@ -1,0 +1,37 @@
+"""Report helpers: relative differences beside the paper and the computed directions."""
+from pantotaichi.studies import paper_data as pd
+from pantotaichi.studies.report import directions_md, rel_diff, table2_md
+
+
+def test_rel_diff_against_paper_and_zero():
+    assert rel_diff(110.0, 100.0) == "+10.0 %"
+    assert rel_diff(90.0, -100.0) == "+190.0 %"
+    assert rel_diff(24.8, 0.0) == "Δ +24.8"          # Table 2 adverse minimum is 0 N
+    assert rel_diff(float("nan"), 1.0) == "–"
+
+
+def test_table2_puts_paper_values_beside_ours():
+    ours = {c: {k: 1.0 for k in ("max", "min", "mean", "std")} for c in ("baseline", "adverse")}
+    text = "\n".join(table2_md(ours))
+    for case in ("baseline", "adverse"):
+        for v in pd.TABLE2[case].values():
+            assert f"{v:.2f}" in text
+
+
+def _summary(sign):
+    idx = ("eta_phi", "eta_sigma", "eta_U")
+    t8 = {c: {k: {"change_pct": -5.0 * sign} for k in idx} for c in pd.TABLE8}
+    trend = {p: {k: 0.5 * sign for k in idx} for p in ("l0", "lk", "kb", "cb")}
+    return {"table2": {"baseline": {"std": 40.0, "max": 190.0}, "adverse": {"std": 40.0 + sign, "max": 190.0 + sign}},
+            "table5": {"improvement_pct": {k: 5.0 * sign for k in idx}, "pearson_pitch_diff_before": -0.5 * sign},
+            "table8": t8, "sensitivity_ranking": {k: ["lk", "kb", "l0", "cb"] for k in idx},
+            "sensitivity": {"trend": trend}, "table4": {"r": {"l0": 0.0, "lk": -0.3, "kb": -0.3, "cb": 0.05}}}
+
+
+def test_directions_flag_sign_changes():
+    good = "\n".join(directions_md(_summary(+1)))
+    bad = "\n".join(directions_md(_summary(-1)))
+    assert good.count("**no**") < bad.count("**no**")
+    assert "| optimisation lowers η_φ [deg] | yes |" in good
+    assert "| optimisation lowers η_φ [deg] | **no** |" in bad
+    assert "| r_lk has the paper's sign (-0.300) | yes |" in good
