@@ -214,3 +214,26 @@ def test_unwritable_path_fails_before_simulating(tmp_path, monkeypatch):
         simulate_archived(model, tmp_path / "no" / "x.mcap", engine="numpy", config=CONFIG)
     with pytest.raises(OSError, match="is a directory"):
         simulate_archived(model, tmp_path, engine="numpy", config=CONFIG)
+
+
+def test_diverged_instance_replays_as_diverged(tmp_path):
+    # a 1 N divergence threshold flags the instance at its first step (static force ≈ 110 N)
+    config = EngineConfig(dt=2e-4, snapshot_every=10, steps_per_launch=500, divergence_force=1.0)
+    model = build_model(SPECS[:1], timeline=Timeline(t_end=3.1, window_start=3.05))
+    (result,) = simulate_archived(model, tmp_path / "d.mcap", engine="numpy", config=config)
+    assert result.status == "diverged"
+    meta, (back,) = read_archive(tmp_path / "d.mcap", strict=True)
+    assert back.status == "diverged" and back.meta["divergence"] == result.meta["divergence"]
+    assert np.isnan(back.indices["eta_sigma"]) and len(back.t) == 0
+
+
+@pytest.mark.parametrize("layout", ["samples", "blocks"])
+def test_lumped_variant_round_trip(tmp_path, layout):
+    """One contact (k = 1): fixed arrays of length 1, NaN η_φ and η_U survive as NaN."""
+    model = build_model(SPECS[:1], variant="lumped", timeline=Timeline(t_end=3.2, window_start=3.1))
+    results = simulate(model, engine="numpy", config=CONFIG)
+    write_results(tmp_path / "l.mcap", model, results, config=CONFIG, layout=layout)
+    meta, (back,) = read_archive(tmp_path / "l.mcap", strict=True)
+    assert meta["variant"] == "lumped" and back.strip_force.shape[1] == 1
+    assert_same_histories(results[0], back)
+    assert np.isnan(back.indices["eta_phi"]) and back.indices["eta_sigma"] == results[0].indices["eta_sigma"]

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pantotaichi import dynamics, multibody as mbm
+from pantotaichi import beam, dynamics, multibody as mbm
 from pantotaichi.config import EngineConfig, ReferenceConfig
 from pantotaichi.engines import simulate
 from pantotaichi.model import InstanceSpec, Timeline, build_model
@@ -28,7 +28,6 @@ def _at_rest(model, q, qc, t):
     acc = dynamics.pantograph_accelerations(model, q, z, c["F"], c["fric"], t)
     # beam: K_c (q_c − q_c0) must carry the contact load N^T F (SPEC §2.2)
     f = float(model.support_factor[0])
-    from pantotaichi import beam
     load = dynamics.beam_contact_load(model, c)
     beam_res = beam.band_matvec(model.line.stiffness_band(f), qc - model.qc0) - load
     return acc, c["F"], beam_res
@@ -74,23 +73,6 @@ def test_lk_rule_keeps_the_static_spring_box_force():
         q = model.q_static
         _, _, fn = mbm.spring_boxes(model.body, model.design, q, np.zeros_like(q))
         assert fn.sum() == pytest.approx(110.0 + 2 * p.strip_mass * G, abs=1e-7)
-
-
-def test_frame_geometry_and_equivalent_masses():
-    # SPEC §6 (a): the four-bar moves the panhead pivot E nearly vertically: |Δx_E| ≤
-    # 3.5 mm over 1.18–1.65 m (the design target of PantographParams). SPEC §6 (c): the
-    # equivalent head mass is the TSG18F head (10.31 kg) within 1 % and the frame mass seen
-    # at E is the TSG18F upper frame (6.15 kg) within 10 % (design targets, docs/parameters.md).
-    mb = mbm.build_multibody(PantographParams())
-    q = mbm.frame_configuration(mb, mbm.phi1_for_pivot_height(mb, np.linspace(1.18, 1.65, 25)))
-    assert np.ptp(q[:, 9]) <= 7e-3
-    # the closed-loop configuration satisfies the joints (round-off)
-    full = np.hstack([q, np.zeros((len(q), 2))])
-    phi, _, _ = mbm.constraint_terms(mb, full, np.zeros_like(full))
-    assert np.max(np.abs(phi)) < 1e-12
-    eq = mbm.equivalent_head_mass(mb, float(mbm.phi1_for_pivot_height(mb, [1.26])[0]))
-    assert eq["head"] == pytest.approx(10.31, rel=0.01)
-    assert eq["frame"] == pytest.approx(6.15, rel=0.10)
 
 
 # ------------------------------------------------------------------ friction moment

@@ -113,3 +113,18 @@ def test_parse_instances():
         parse_instances("0,8", 8)
     with pytest.raises(ValueError, match="integers"):
         parse_instances("a,b", 8)
+
+
+def test_serve_mode_gives_a_grpc_url():
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    model = build_model([InstanceSpec()], timeline=Timeline(t_end=3.2, window_start=3.1))
+    logger = RerunLogger(model, "serve", grpc_port=port, recording_id="test-serve")
+    try:
+        assert logger.url == f"rerun+http://127.0.0.1:{port}/proxy" and logger.rrd_path is None
+    finally:
+        logger.stop()
+    with pytest.raises(ValueError, match="unknown viewer mode"):
+        RerunLogger(model, "window")

@@ -87,3 +87,22 @@ def test_mcap_archive_holds_every_chunk(tmp_path):
         assert r.strip_force.shape == (n_samples, 2)
         assert math.isclose(r.indices["eta_sigma"], float(row["eta_sigma"]), rel_tol=1e-12)
         assert r.meta["spec"]["kb"] == float(row["kb"])
+
+
+def test_error_in_a_later_chunk_removes_partial_files(tmp_path, monkeypatch):
+    import pantotaichi.sweep_run as sweep_run
+    calls = []
+
+    def unstable_second_chunk(model, dt):
+        calls.append(1)
+        if len(calls) == 2:
+            raise ValueError(f"dt = {dt:g} s is above the stability limit (test)")
+
+    monkeypatch.setattr(sweep_run, "check_stability", unstable_second_chunk)
+    out = tmp_path / "out"
+    out.mkdir()
+    result = CliRunner().invoke(app, ["sweep", "--set", "kb=3000:4000:3", *SHORT, "--chunk-size", "1",
+                                      "--csv", str(out / "r.csv"), "--mcap", str(out / "r.mcap")])
+    assert result.exit_code == 2, result.output
+    assert result.stderr.strip().splitlines() == ["error: dt = 0.0002 s is above the stability limit (test)"]
+    assert os.listdir(out) == []

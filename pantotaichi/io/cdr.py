@@ -13,7 +13,7 @@ import numpy as np
 CONTACT_TYPE = "pantotaichi/msg/ContactSample"
 DEFLECTION_TYPE = "pantotaichi/msg/BeamDeflection"
 _HEADER = np.frombuffer(b"\x00\x01\x00\x00", np.uint8)   # CDR_LE encapsulation
-_ARRAYS = ("strip_force", "strip_height", "contact_position", "friction")
+ARRAY_FIELDS = ("strip_force", "strip_height", "contact_position", "friction")
 
 
 def contact_schema(k: int) -> bytes:
@@ -42,7 +42,7 @@ def contact_rows(t, chunk_or_result: dict, n_contacts: int) -> np.ndarray:
     force = np.asarray(c["strip_force"], np.float64).reshape(len(t), n_contacts)
     cols = [np.asarray(t, np.float64)[:, None], np.asarray(c["pitch"], np.float64)[:, None],
             force.sum(axis=1)[:, None]]
-    cols += [np.asarray(c[key], np.float64).reshape(len(t), n_contacts) for key in _ARRAYS]
+    cols += [np.asarray(c[key], np.float64).reshape(len(t), n_contacts) for key in ARRAY_FIELDS]
     return np.concatenate(cols, axis=1)
 
 
@@ -193,6 +193,6 @@ def decode_deflection_blocks(payloads: list) -> tuple:
 def rows_to_channels(rows: np.ndarray, n_contacts: int) -> dict:
     """Inverse of :func:`contact_rows`: t, pitch (n,) and the four (n, k) arrays."""
     out = {"t": rows[:, 0].copy(), "pitch": rows[:, 1].copy()}
-    for j, key in enumerate(_ARRAYS):
+    for j, key in enumerate(ARRAY_FIELDS):
         out[key] = rows[:, 3 + j * n_contacts: 3 + (j + 1) * n_contacts].copy()
     return out

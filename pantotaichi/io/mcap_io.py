@@ -211,7 +211,7 @@ class ArchiveWriter:
                 keep = (seen["snapshots"] + np.arange(len(snap_t))) % self.deflection_every == 0
                 seen["snapshots"] += len(snap_t)
             for i, key in enumerate(keys):
-                self.write_histories(key, chunk["t"], {c: chunk[c][i] for c in cdr._ARRAYS + ("pitch",)}, k)
+                self.write_histories(key, chunk["t"], {c: chunk[c][i] for c in cdr.ARRAY_FIELDS + ("pitch",)}, k)
                 if keep is not None:
                     self.write_deflection(key, np.asarray(snap_t)[keep], chunk["deflection"][i][keep])
             if then is not None:
@@ -233,7 +233,7 @@ class ArchiveWriter:
         spec = result.meta.get("spec", {})
         self.add_instance(int(key), spec, result.node_x if node_x is None else node_x, k)
         if result.status == "ok":
-            self.write_histories(key, result.t, {c: getattr(result, c) for c in cdr._ARRAYS + ("pitch",)}, k)
+            self.write_histories(key, result.t, {c: getattr(result, c) for c in cdr.ARRAY_FIELDS + ("pitch",)}, k)
             step = self.deflection_every if decimate else 1
             self.write_deflection(key, result.deflection_t[::step], result.deflection[::step])
         self.mark_done(key, result)

@@ -1,0 +1,45 @@
+"""A short run of the scipy reference path (SPEC §2.4): 0.2 s running at 120 km/h."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pantotaichi.config import ReferenceConfig
+from pantotaichi.model import InstanceSpec, Timeline, build_model
+from pantotaichi.reference.solver import simulate_reference
+
+
+@pytest.fixture(scope="module")
+def run():
+    model = build_model([InstanceSpec(speed=120 / 3.6)], timeline=Timeline(t_end=3.2, window_start=3.1))
+    return model, simulate_reference(model, ReferenceConfig())[0]
+
+
+def test_reference_run_outputs(run):
+    # Protocol (SPEC §2.4): start at rest in the static state at t_r = 3 s, outputs at
+    # 1000 Hz, contact positions s_i = s0 ∓ l0 + v (t − t_r) exactly (SPEC §2.3).
+    model, res = run
+    assert res.status == "ok"
+    assert np.allclose(res.t, 3.0 + np.arange(201) / 1000.0, rtol=0, atol=1e-12)
+    s_exact = model.s0 + model.offsets[0] + model.speed[0] * (res.t - 3.0)[:, None]
+    assert np.allclose(res.contact_position, s_exact, rtol=0, atol=1e-12)
+    # first sample is the static equilibrium: ΣF = 110 N (Newton tolerance 1e-9 N)
+    assert res.total_force[0] == pytest.approx(110.0, abs=1e-8)
+    assert np.allclose(res.deflection[0], model.qc_static[0, 0::2], rtol=0, atol=1e-12)
+    assert np.all(res.friction == model.params.friction.baseline_mu)
+    assert res.meta["rtol"] == 1e-7 and res.meta["atol"] == 1e-9 and res.meta["max_step"] == 2e-4
+
+
+def test_reference_run_force_balance(run):
+    # Over 0.2 s of running the mean total force stays near the static uplift: the frame
+    # is soft (its T0 is constant) and the line stiff, so the mean can only move by the
+    # friction moment's redistribution and the line's stiffness variation along the span,
+    # a few % (paper Table 2: mean 110.69 N for 110 N static). Bound ±10 %.
+    model, res = run
+    ind = res.indices
+    assert abs(ind["mean"] - 110.0) < 11.0
+    assert 0 < ind["min"] < ind["mean"] < ind["max"]
+    assert ind["eta_sigma"] == pytest.approx(np.std(res.total_force[res.t >= 3.1 - 5e-4]), rel=1e-12)
+    assert np.isfinite([ind["eta_phi"], ind["eta_U"], ind["pearson_pitch_diff"]]).all()
+    # the wire moves: the contact force varies along the line (not a frozen run)
+    assert ind["std"] > 1.0
