@@ -11,8 +11,8 @@ from .common import err_console, guarded, print_json
 @guarded
 def bench(
     sizes: Optional[List[int]] = typer.Option(None, "--n", help="ensemble sizes (repeat); default 1 8 64 256 1024"),
-    dt: float = typer.Option(1e-4, help="time step [s]"),
-    duration: float = typer.Option(0.5, help="simulated running time per Taichi measurement [s]"),
+    dt: float = typer.Option(1e-4, help="time step \\[s]"),
+    duration: float = typer.Option(0.5, help="simulated running time per Taichi measurement \\[s]"),
     backend: str = typer.Option("cpu", help="cpu | gpu | cuda | vulkan | auto"),
     precision: str = typer.Option("f64", help="f64 | f32"),
     numpy_max_n: int = typer.Option(1024, help="largest N also run with the numpy baseline"),

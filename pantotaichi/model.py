@@ -179,7 +179,7 @@ def build_model(specs, params: Parameters | None = None, variant: str = "multibo
         raise ValueError("an ensemble needs at least one instance")
     speed = np.array([s.speed for s in specs])
     l0 = np.array([s.l0 for s in specs])
-    travel = float(np.max(speed)) * (timeline.t_end - timeline.t_run)
+    travel = max(float(np.max(speed)), params.line.min_line_speed) * (timeline.t_end - timeline.t_run)
     n_spans = line_mod.n_spans_for(params.line, travel, float(np.max(l0)))
     mesh = line_mod.build_line(params.line, n_spans, elements_per_span)
     s0 = params.line.lead_spans * params.line.span

@@ -47,12 +47,16 @@ class LineParams:
     """Bound of a uniform random installation irregularity of every support's reference
     height [m], present in every scenario (seeded by the height seed). Calibration
     parameter, docs/parameters.md."""
-    wire_irregularity_rms: float = 2.0e-3
+    wire_irregularity_rms: float = 2.5e-3
     """RMS of the contact-wire surface irregularity r(s) [m] (a fixed geometric profile
     added to the wire height at the contact, every scenario; seeded by the height seed).
     Calibration parameter (80 km/h line test only), docs/parameters.md."""
-    wire_irregularity_correlation: float = 0.75
+    wire_irregularity_correlation: float = 1.0
     """Correlation length of r(s) [m] (a priori: short-wave wear/clamp irregularity)."""
+    min_line_speed: float = 160.0 / 3.6
+    """The line is sized for at least this speed [m/s] (and the run's t_end), so that an
+    instance's result does not depend on the fastest instance of its ensemble (reflections
+    from the line's far end change indices by ~1 % otherwise). Choice."""
     lead_spans: int = 2
     """Spans of line before the initial contact position s0 (choice)."""
     trail_spans: int = 2

@@ -7,8 +7,8 @@ so the paper's "seed 2026 for both" does not make them share random numbers.
 Friction field model (documented choice, docs/model.md): η is a stationary Gaussian
 field with squared-exponential correlation ρ(Δs) = exp(−Δs²/(2ℓ²)), ℓ = 1.5 m, obtained
 by convolving white noise sampled every 0.25 m with a Gaussian kernel of standard
-deviation ℓ/√2, then normalised by its maximum absolute value over the sampled line, so
-max|η| = 1 (SPEC §3). μ(s) between samples is linear.
+deviation ℓ/√2, then normalised by its maximum absolute value over the sampled length
+(max(line, FIELD_LENGTH)), so max|η| = 1 (SPEC §3). μ(s) between samples is linear.
 """
 from __future__ import annotations
 
@@ -21,6 +21,10 @@ from .params import FrictionParams, SupportDeviationParams
 FRICTION_STREAM = 1
 HEIGHT_STREAM = 2
 IRREGULARITY_STREAM = 3
+FIELD_LENGTH = 256.0
+"""Random fields are drawn and normalised over at least this length [m] from s = 0, then cut
+to the line, so an instance's fields do not depend on the line length of its ensemble
+(which follows the fastest instance)."""
 WIRE_STREAM = 4
 SCENARIOS = ("baseline", "adverse")
 
@@ -48,19 +52,25 @@ def correlated_field(n_samples: int, spacing: float, correlation_length: float, 
 
 def wire_irregularity(line_length: float, spacing: float, rms: float, correlation: float, seed: int) -> np.ndarray:
     """Contact-wire surface irregularity r(s) [m] sampled every ``spacing`` (zero if rms = 0)."""
-    n = int(np.ceil(line_length / spacing)) + 2
+    n, n_field = _n_samples(line_length, spacing)
     if rms == 0.0:
         return np.zeros(n)
-    return rms * correlated_field(n, spacing, correlation, seed, WIRE_STREAM, "rms")
+    return rms * correlated_field(n_field, spacing, correlation, seed, WIRE_STREAM, "rms")[:n]
+
+
+def _n_samples(line_length: float, spacing: float) -> tuple:
+    """(samples covering the line, samples of the field drawn: ≥ FIELD_LENGTH)."""
+    n = int(np.ceil(line_length / spacing)) + 2
+    return n, max(n, int(np.ceil(FIELD_LENGTH / spacing)) + 2)
 
 
 def friction_samples(scenario: str, line_length: float, p: FrictionParams, seed: int) -> np.ndarray:
     """μ sampled every ``p.sample_spacing`` from 0 to ≥ line_length (SPEC §3)."""
-    n = int(np.ceil(line_length / p.sample_spacing)) + 2
+    n, n_field = _n_samples(line_length, p.sample_spacing)
     if scenario == "baseline":
         return np.full(n, p.baseline_mu)
     if scenario == "adverse":
-        eta = correlated_field(n, p.sample_spacing, p.correlation_length, seed)
+        eta = correlated_field(n_field, p.sample_spacing, p.correlation_length, seed)[:n]
         return np.clip(p.adverse_mu0 * (1.0 + p.adverse_amplitude * eta), p.mu_min, p.mu_max)
     raise ValueError(f"unknown scenario {scenario!r}; choose from {SCENARIOS}")
 

@@ -50,6 +50,7 @@ def test_point_load_deflection_is_nodally_exact(a):
     right = P * a * xr * (L**2 - a**2 - xr**2) / (6 * L * EI)
     exact = -np.where(x <= a, left, right) - P * (b * (L - x) + a * x) / (L**2 * K_STIFF)
     err = np.max(np.abs(q[0::2] - exact)) / (P * L**3 / (48 * EI))
+    print(f"measured: point load at a = {a} m, max nodal error / δ_mid = {err:.2e}")
     assert err < 1e-8
     if a == SPAN / 2:
         # the headline closed form, with the support compliance P/(2 k_s) as its tolerance
@@ -67,10 +68,25 @@ def test_gravity_sag_is_nodally_exact():
     qg = RHO_A * G
     exact = -qg * x * (SPAN**3 - 2 * SPAN * x**2 + x**3) / (24 * EI) - qg * SPAN / (2 * K_STIFF)
     sag = 5 * qg * SPAN**4 / (384 * EI)
+    print(f"measured: gravity sag, max nodal error / sag = {np.max(np.abs(q0[0::2] - exact)) / sag:.2e}")
     assert np.max(np.abs(q0[0::2] - exact)) < 1e-8 * sag
     assert q0[8] == pytest.approx(-sag - qg * SPAN / (2 * K_STIFF), rel=1e-9)
     # the weight vector is the consistent load: it sums to the total weight
     assert np.sum(mesh.gravity_load[0::2]) == pytest.approx(-qg * SPAN, rel=1e-12)
+
+
+def test_static_compliance_at_points():
+    # LineMesh.compliance_at (used by the static equilibrium, SPEC §2) is N K⁻¹ Nᵀ: at
+    # midspan L³/(48 EI) + 1/(2 k_s); between x_a = 2.9 m and x_b = L/2 the beam formula
+    # b x (L² − b² − x²)/(6 L EI) (x ≤ a) plus the rigid part; symmetric (Maxwell).
+    # Nodally exact elements, so round-off (1e-9 relative with cond(K) ~ 1e7).
+    mesh = simply_supported(8)
+    g = mesh.compliance_at(1.0, np.array([SPAN / 2, 2.9]))
+    L, a, x = SPAN, 2.9, SPAN / 2          # unit load at a, response at x > a (mirror formula)
+    xr = L - x
+    g_ab = a * xr * (L**2 - a**2 - xr**2) / (6 * L * EI) + ((L - a) * (L - x) + a * x) / (L**2 * K_STIFF)
+    assert g[0, 0] == pytest.approx(L**3 / (48 * EI) + 1 / (2 * K_STIFF), rel=1e-9)
+    assert g[0, 1] == pytest.approx(g_ab, rel=1e-9) and g[1, 0] == pytest.approx(g[0, 1], rel=1e-12)
 
 
 def test_support_reference_heights_lift_the_line_rigidly():
@@ -103,12 +119,15 @@ def test_natural_frequencies_converge_at_fourth_order():
     errs = [ss_frequencies(e, 4) / exact - 1 for e in (4, 8, 16)]
     assert all(np.all(err > 0) for err in errs)
     ratio = errs[1] / errs[2]
+    print("measured: ω error (4, 8, 16 el.):", [np.array2string(e, precision=2) for e in errs],
+          "ratio 8→16:", np.array2string(ratio, precision=2))
     assert np.all(np.abs(np.log2(ratio) - 4) < 0.15), ratio
     # the constant of err ≈ C (n h/L)⁴ is the same for every mode (≈ 0.07 for ω) and
     # predicts the 32-element errors from the 16-element ones to the same ±10 %
     c = errs[2] * (16 / n) ** 4
     assert np.ptp(c) < 0.1 * c.mean(), c
     fine = ss_frequencies(32, 4) / exact - 1
+    print("measured: ω error on 32 elements:", np.array2string(fine, precision=2))
     assert np.allclose(fine, c * (n / 32) ** 4, rtol=0.1), fine
 
 
@@ -122,6 +141,7 @@ def test_model_supports_give_simply_supported_frequencies():
     w = np.sqrt(eigh(k, m, eigvals_only=True, subset_by_index=[0, 3]))
     n = np.arange(1, 5)
     exact = (n * np.pi / SPAN) ** 2 * np.sqrt(EI / RHO_A)
+    print("measured: ω error with k_s = 1e10 supports:", np.array2string(w / exact - 1, precision=2))
     assert np.all(np.abs(w / exact - 1) < 1e-4)
 
 
@@ -235,6 +255,7 @@ def test_moving_force_matches_modal_solution_with_rayleigh_damping(speed):
     # deflection and modes past n ≈ n_el/2 = 8 are poorly resolved: ≤ Σ_{n>8} n⁻⁵ ≈
     # 6e-5; support compliance P/(2k_s)/δ_st = 1e-6; solver rtol 1e-9. Tolerance 1e-4.
     err = _moving_force_error(speed, 0.0125, 1e-4)
+    print(f"measured: moving force at {speed:.2f} m/s (Rayleigh), max midspan error / δ_st = {err:.2e}")
     assert err < 1e-4, err
 
 
@@ -246,6 +267,7 @@ def test_moving_force_matches_fryba_undamped():
     # loosened solver (rtol 1e-7 over ~1e4 undamped periods of the highest modes:
     # ≈ 1e-7 · 1e4 = 1e-3). Tolerance 2e-3.
     err = _moving_force_error(120 / 3.6, 0.0, 0.0, rtol=1e-7, atol=1e-11)
+    print(f"measured: moving force undamped (Frýba), max midspan error / δ_st = {err:.2e}")
     assert err < 2e-3, err
 
 
@@ -282,6 +304,8 @@ def test_convective_term_is_the_time_derivative_of_the_wire_height():
     s = (1.7 + v * t)[:, None]               # a contact point 1.7 m ahead of the load
     yc, ycd, _, _ = contact.wire_at(mesh, q, qd, s, np.full(len(t), v), moving=True)
     fd = (yc[2::3, 0] - yc[0::3, 0]) / (2 * tau)
+    print(f"measured: convective ẏ_c vs central difference, max rel. error "
+          f"{np.max(np.abs(ycd[1::3, 0] - fd) / np.abs(fd)):.2e}")
     assert np.allclose(ycd[1::3, 0], fd, rtol=1e-5, atol=1e-9)
     # without the convective term the same check must fail: the term matters here
     _, ycd_frozen, _, _ = contact.wire_at(mesh, q, qd, s, np.full(len(t), v), moving=False)

@@ -70,6 +70,8 @@ def test_energy_balance_without_dissipation(drive_stiffness):
     qp, vp, qc, vc = split_states(model, ys)
     energy = mechanical_energy(model, qp, vp, qc, vc, 0.0)
     balance = energy["total"] - energy["total"][0] - work
+    print(f"measured: k_T = {drive_stiffness}, max|E − E0 − W_nc| = {np.max(np.abs(balance)):.1e} J, "
+          f"KE0 = {energy['kinetic'][0]:.3f} J, max|W_nc| = {np.max(np.abs(work)):.1e} J")
     assert energy["kinetic"][0] > 0.05
     assert np.max(np.abs(balance)) < 1e-5
     assert np.max(np.abs(work)) > 10 * 1e-5            # the W_nc term is needed
@@ -99,4 +101,5 @@ def test_generalised_force_is_minus_the_energy_gradient():
         ep = mechanical_energy(model, qp_, z, qc, vc, 0.0)
         em = mechanical_energy(model, qm_, z, qc, vc, 0.0)
         grad[j] = ((ep["total"] - ep["kinetic"]) - (em["total"] - em["kinetic"]))[0] / (2 * h)
+    print(f"measured: max|Q + ∇V| = {np.max(np.abs(Q[0] + grad)):.1e} (max|Q| = {np.max(np.abs(Q)):.0f})")
     assert np.allclose(Q[0], -grad, rtol=0, atol=1e-5 * np.max(np.abs(Q)))

@@ -139,16 +139,21 @@ def test_truncated_archive_reports_and_recovers(small_chunks, tmp_path):
     assert np.array_equal(partial.strip_force, results[1].strip_force[:n])
 
 
-def test_corrupted_archive_reports_and_recovers(small_chunks, tmp_path):
+def test_corrupted_chunk_is_skipped_and_the_rest_recovered(small_chunks, tmp_path):
     results, data = small_chunks
     damaged = bytearray(data)
-    damaged[int(0.75 * len(data)): int(0.75 * len(data)) + 8] = b"\xff" * 8
+    at = int(0.25 * len(data))                 # inside instance 0's samples
+    damaged[at: at + 8] = b"\xff" * 8
     path = tmp_path / "bad.mcap"
     path.write_bytes(bytes(damaged))
-    meta, back = read_archive(path)
-    assert meta["archive"]["problem"].startswith(f"{path}: corrupted near byte")
-    assert meta["archive"]["finished"] == [0]
-    assert_same_histories(results[0], back[0])
+    meta, back = read_archive(path, include_partial=True)
+    assert meta["archive"]["problem"].startswith(f"{path}: corrupted, 1 damaged chunk(s) skipped")
+    assert meta["archive"]["finished"] == [1] and meta["archive"]["unfinished"] == [0]
+    (partial,) = [r for r in back if r.status == "partial"]
+    assert len(partial.t) < len(results[0].t)   # the samples of the skipped chunk are gone
+    assert_same_histories(results[1], next(r for r in back if r.status == "ok"))
+    with pytest.raises(ArchiveError, match="1 finished instance"):
+        read_archive(path, strict=True)
 
 
 def test_foreign_file_is_a_clear_error(tmp_path):
@@ -203,6 +208,9 @@ def test_other_errors_leave_no_file(tmp_path):
 
     with pytest.raises(RuntimeError):
         simulate_archived(model, tmp_path / "x.mcap", engine="numpy", config=CONFIG, on_chunk=boom)
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(TypeError):   # a header value JSON cannot hold
+        ArchiveWriter.for_model(tmp_path / "y.mcap", model, "numpy", CONFIG, extra={"sweep": object()})
     assert list(tmp_path.iterdir()) == []
 
 

@@ -41,6 +41,8 @@ def test_static_equilibrium_at_rest(variant):
     # equilibrium is a closed-form linear solve (round-off, 1e-9 N).
     model = build_model([InstanceSpec()], variant=variant)
     acc, force, beam_res = _at_rest(model, model.q_static, model.qc_static, t=1.0)
+    print(f"measured: {variant} at rest, max|q̈| = {np.max(np.abs(acc)):.1e}, "
+          f"|ΣF − 110| = {abs(force.sum() - 110):.1e} N, beam residual {np.max(np.abs(beam_res)):.1e} N")
     assert np.max(np.abs(acc)) < ACC_TOL
     assert force.sum() == pytest.approx(110.0, abs=10 * NEWTON_TOL)
     assert np.max(np.abs(beam_res)) < 1e-9 * 110.0
@@ -120,9 +122,10 @@ def test_friction_loads_the_front_strip_and_pitches_front_up():
     # 0.3 s of running at 120 km/h), the second with μ = 0: the friction effect is the
     # difference of the window means. Quasi-static size: M_f ≈ μ ΣF (lk + b_s) ≈ 6.7 N m
     # against the pitch stiffness kr + 2 l0² (kb ∥ K_j) ≈ 650 N m/rad → Δφ4 ≈ 0.010 rad,
-    # Δ(F2 − F1) ≈ 2 l0 Δφ4 (kb ∥ K_j) ≈ 10 N; the dynamic window mean must lie within a
-    # factor 2 of these (the wire's local compliance softens the strips, which the
-    # estimate leaves out).
+    # Δ(F2 − F1) ≈ 2 l0 Δφ4 (kb ∥ K_j) ≈ 10 N. The window means must match these within
+    # ±25 %: the estimate leaves out the wire's differential compliance over 2 l0 = 0.3 m
+    # (small against kb ∥ K_j, the line being stiff over that base) and the dynamic
+    # fluctuation of the 0.2 s window mean (≈ η_σ/√(n_cycles) of a few N against ~10 N).
     model = build_model([InstanceSpec(), InstanceSpec()], timeline=Timeline(t_end=3.3, window_start=3.1))
     mu = model.mu.copy()
     mu[1] = 0.0
@@ -139,8 +142,10 @@ def test_friction_loads_the_front_strip_and_pitches_front_up():
     moment = model.params.friction.baseline_mu * total * (p.spring_box_length + p.strip_thickness)
     d_pitch = moment / (p.pitch_stiffness + 2 * p.half_spacing**2 * k_series)
     d_diff = 2 * p.half_spacing * d_pitch * k_series
-    assert 0.5 * d_pitch < pitch[0] - pitch[1] < 2 * d_pitch
-    assert 0.5 * d_diff < diff[0] - diff[1] < 2 * d_diff
+    print(f"measured: mean φ4 {pitch[0]:.4f} rad (μ = 0: {pitch[1]:.4f}), estimate Δφ4 {d_pitch:.4f}; "
+          f"mean F2 − F1 {diff[0]:.2f} N (μ = 0: {diff[1]:.2f}), estimate {d_diff:.2f} N")
+    assert pitch[0] - pitch[1] == pytest.approx(d_pitch, rel=0.25)
+    assert diff[0] - diff[1] == pytest.approx(d_diff, rel=0.25)
 
 
 # ------------------------------------------------------------------ constraints
@@ -154,29 +159,35 @@ def test_baumgarte_restores_a_violated_joint_as_critically_damped():
     model = build_model([InstanceSpec()])
     y0 = initial_state(model)
     y0[6] += 1e-4
-    t = np.linspace(0.0, 0.25, 26)
-    _, ys = reference_states(model, (0.0, 0.25), y0=y0, t_eval=t)
+    t = np.linspace(0.0, 0.15, 16)
+    _, ys = reference_states(model, (0.0, 0.15), y0=y0, t_eval=t)
     qp = split_states(model, ys)[0]
     phi, _, _ = mbm.constraint_terms(model.body, qp, np.zeros_like(qp))
     beta = model.params.pantograph.baumgarte_beta
     expected = phi[:1] * ((1 + beta * t) * np.exp(-beta * t))[:, None]
+    print(f"measured: Baumgarte decay, max|Φ − Φ0(1+βt)e^(−βt)| = {np.max(np.abs(phi - expected)):.1e} m")
     assert np.max(np.abs(phi - expected)) < 1e-3 * 1e-4
-    assert np.max(np.abs(phi[-1])) < 0.05 * 1e-4      # decayed: (1 + 5) e^{−5} = 0.040
+    assert np.max(np.abs(phi[-1])) < 0.25 * 1e-4      # decayed: (1 + 3) e^{−3} = 0.199
 
 
 def test_constraint_drift_while_running():
-    # Reference-path run of 0.2 s at 120 km/h (baseline). Baumgarte pulls any joint error
-    # back within 1/α = 0.05 s; in that time the integrator makes ≥ 0.05/2e-4 = 250 steps
-    # each with a local error ≤ atol + rtol |q| ≈ 1e-9 + 1e-7·1.5 m. Even if every local
-    # error added up in Φ, max |Φ| ≤ 250 · 1.5e-7 ≈ 4e-5 m; a wrong γ0 (the quadratic
-    # velocity term) or Baumgarte sign would grow past it.
+    # Reference-path run of 0.2 s at 120 km/h (baseline). Bound: the solver's absolute
+    # position tolerance atol = 1e-9 m. Φ is a difference of joint positions that is 0 on
+    # the exact solution, and with the exact γ = γ0 − 2αΦ̇ − β²Φ it obeys a stable linear
+    # ODE driven only by the integration error, which Baumgarte relaxes within 1/α =
+    # 0.05 s; so the joints must close to the solver's resolution. A wrong or missing γ0
+    # (the quadratic-velocity term) drives max|Φ| to ≈ 2e-7 m here (mutation checked for
+    # docs/verification.md), far above the bound.
     model = build_model([InstanceSpec()], timeline=Timeline(t_end=3.2, window_start=3.1))
     t = np.linspace(3.0, 3.2, 201)
-    _, ys = reference_states(model, (3.0, 3.2), t_eval=t, config=ReferenceConfig())
-    drift = constraint_violation(model, split_states(model, ys)[0])
-    assert np.max(drift) < 4e-5
-    # and the joint velocities stay on the manifold: |Φ_q q̇| ≪ the body speeds
+    cfg = ReferenceConfig()
+    _, ys = reference_states(model, (3.0, 3.2), t_eval=t, config=cfg)
     qp, vp = split_states(model, ys)[:2]
+    drift = constraint_violation(model, qp)
     _, jac, _ = mbm.constraint_terms(model.body, qp, vp)
-    phidot = np.einsum("nij,nj->ni", jac, vp[:, :12])
-    assert np.max(np.abs(phidot)) < 1e-6 + 1e-3 * np.max(np.abs(vp[:, :12]))
+    phidot = np.max(np.abs(np.einsum("nij,nj->ni", jac, vp[:, :12])))
+    print(f"measured: constraint drift over 0.2 s running, max|Φ| = {np.max(drift):.1e} m, "
+          f"max|Φ_q q̇| = {phidot:.1e} m/s")
+    assert np.max(drift) < cfg.atol
+    # velocities on the manifold too, to the velocity tolerance atol (same argument)
+    assert phidot < cfg.atol

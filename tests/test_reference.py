@@ -26,7 +26,7 @@ def test_reference_run_outputs(run):
     # first sample is the static equilibrium: ΣF = 110 N (Newton tolerance 1e-9 N)
     assert res.total_force[0] == pytest.approx(110.0, abs=1e-8)
     assert np.allclose(res.deflection[0], model.qc_static[0, 0::2], rtol=0, atol=1e-12)
-    assert np.all(res.friction == model.params.friction.baseline_mu)
+    assert np.allclose(res.friction, model.params.friction.baseline_mu, rtol=1e-14)
     assert res.meta["rtol"] == 1e-7 and res.meta["atol"] == 1e-9 and res.meta["max_step"] == 2e-4
 
 

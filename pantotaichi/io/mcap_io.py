@@ -113,6 +113,14 @@ class ArchiveWriter:
         self._schemas: dict = {}
         self._tmp = partial_path(self.path)
         self._file = open(self._tmp, "wb")
+        try:
+            self._start(params, variant, timeline, engine, config, elements_per_span, n_planned, extra)
+        except BaseException:
+            self.abort()
+            raise
+
+    def _start(self, params, variant, timeline, engine, config, elements_per_span, n_planned, extra):
+        """MCAP header and the ``pantotaichi`` metadata record (JSON values)."""
         # 256 KiB chunks: a truncated file loses at most one chunk of (compressed) data
         self._mcap = Writer(self._file, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD)
         self._mcap.start(profile=PROFILE, library=f"pantotaichi {package_version()}")
@@ -122,7 +130,7 @@ class ArchiveWriter:
                   "backend": cfg.get("backend") if engine == "taichi" else engine, "dt": cfg.get("dt"),
                   "precision": cfg.get("precision", "f64"), "variant": variant,
                   "elements_per_span": elements_per_span, "n_planned": n_planned,
-                  "deflection_every": self.deflection_every, "layout": layout,
+                  "deflection_every": self.deflection_every, "layout": self.layout,
                   "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
                   "timeline": timeline, "params": params, "engine_config": cfg, **(extra or {})}
         self._mcap.add_metadata("pantotaichi", {k: _dumps(v) for k, v in header.items()})

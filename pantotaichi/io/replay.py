@@ -1,7 +1,8 @@
 """Read an MCAP archive (see :mod:`pantotaichi.io.mcap_io`) back into Result objects.
 
 The archive is read record by record with ``mcap``'s stream reader rather than through the
-summary index, so a truncated or corrupted file still yields everything before the damage.
+summary index, so a truncated file still yields everything before the cut; a chunk whose
+CRC or compression is damaged is skipped and reading goes on with the next one.
 """
 from __future__ import annotations
 
@@ -12,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 from mcap.exceptions import EndOfFile, InvalidMagic
-from mcap.records import Channel, Message, Metadata, Schema
+from mcap.reader import breakup_chunk
+from mcap.records import Channel, Chunk, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
 from ..result import Result, diverged_result
@@ -73,18 +75,31 @@ def scan_archive(path) -> _Scan:
     if not path.is_file():
         raise ArchiveError(f"{path}: no such file")
     scan, channels, schemas = _Scan(), {}, {}
+    bad_chunks = []
     with open(path, "rb") as f:
         try:
-            for record in StreamReader(f, validate_crcs=True).records:
-                _dispatch(scan, record, channels, schemas)
+            for record in StreamReader(f, validate_crcs=True, emit_chunks=True).records:
+                if not isinstance(record, Chunk):
+                    _dispatch(scan, record, channels, schemas)
+                    continue
+                try:   # the chunk record was framed correctly: damage inside it is local
+                    inner = breakup_chunk(record, validate_crc=True)
+                except Exception:  # noqa: BLE001 (CRC mismatch, zstd frame error, ...)
+                    bad_chunks.append(f.tell())
+                    continue
+                for rec in inner:
+                    _dispatch(scan, rec, channels, schemas)
         except InvalidMagic:
             raise ArchiveError(f"{path}: not an MCAP file") from None
         except EndOfFile:
             scan.problem = f"{path}: truncated after {f.tell()} bytes"
-        # Any other failure inside a record (bad CRC, zstd frame, JSON, lengths) means the
-        # bytes are damaged; what was read before it is still good.
+        # Any other failure while framing a record (lengths, opcodes, JSON) means the bytes
+        # are damaged beyond resynchronising; what was read before it is still good.
         except Exception as exc:  # noqa: BLE001
             scan.problem = f"{path}: corrupted near byte {f.tell()} ({type(exc).__name__}: {exc})"
+    if bad_chunks:
+        skipped = f"{path}: corrupted, {len(bad_chunks)} damaged chunk(s) skipped (first ending at byte {bad_chunks[0]})"
+        scan.problem = skipped + (f"; {scan.problem.split(': ', 1)[1]}" if scan.problem else "")
     if not scan.header:
         raise ArchiveError(scan.problem or f"{path}: no pantotaichi header (not a pantotaichi archive)")
     if scan.problem is None and scan.summary is None:
@@ -126,14 +141,22 @@ def _rebuild(scan: _Scan, key: int, finished: bool) -> Result:
     r = Result(h["t"], h["strip_force"], h["pitch"], h["strip_height"], h["contact_position"],
                h["friction"], snap_t, snaps, node_x, meta=meta, status="ok" if finished else "partial")
     if finished:
-        if len(r.t) != done.get("n_samples", len(r.t)):
-            raise ArchiveError(f"instance {key}: {len(r.t)} samples, the done mark says {done['n_samples']}")
         r.indices = _restore_nan(done.get("indices", {}))
     else:
         tl = scan.header.get("timeline", {})
         if len(r.t) > 1 and r.t[-1] > tl.get("window_start", math.inf):
             r.compute_indices(tl["window_start"], tl["sample_rate"])   # indices of the part recovered
     return r
+
+
+def _intact(scan: _Scan, key: int) -> bool:
+    """A done mark counts only if every sample it announces was read (a skipped chunk
+    may have held some of them)."""
+    done = scan.done[key]
+    if done.get("status") != "ok":
+        return True
+    k = int(scan.instances.get(key, {}).get("n_contacts", 2))
+    return len(_histories(scan, key, k)[0]["t"]) == done.get("n_samples")
 
 
 def read_archive(path, *, strict: bool = False, include_partial: bool = False):
@@ -146,10 +169,10 @@ def read_archive(path, *, strict: bool = False, include_partial: bool = False):
     ``include_partial`` adds unfinished instances (status ``"partial"``).
     """
     scan = scan_archive(path)
+    finished = [key for key in sorted(scan.done) if _intact(scan, key)]
     if strict and scan.problem:
-        raise ArchiveError(f"{scan.problem}; {len(scan.done)} finished instance(s) recoverable")
-    finished = sorted(scan.done)
-    unfinished = sorted(set(scan.contact) - set(scan.done))
+        raise ArchiveError(f"{scan.problem}; {len(finished)} finished instance(s) recoverable")
+    unfinished = sorted(set(scan.contact) - set(finished))
     results = [_rebuild(scan, key, True) for key in finished]
     if include_partial:
         results += [_rebuild(scan, key, False) for key in unfinished]
@@ -165,4 +188,4 @@ def read_archive(path, *, strict: bool = False, include_partial: bool = False):
 def finished_instances(path) -> dict:
     """``{key: spec dict}`` of the instances an archive holds as finished (for resuming)."""
     scan = scan_archive(path)
-    return {key: scan.instances.get(key, {}).get("spec") for key in sorted(scan.done)}
+    return {key: scan.instances.get(key, {}).get("spec") for key in sorted(scan.done) if _intact(scan, key)}

@@ -92,7 +92,9 @@ class RerunLogger:
         if mode not in VIEWER_MODES:
             raise ValueError(f"unknown viewer mode {mode!r}; choose from {VIEWER_MODES}")
         self.model, self.mode = model, mode
-        self.keys = [0] if keys is None else list(keys)
+        self.keys = [0] if keys is None else [int(k) for k in keys]
+        if not self.keys or not all(0 <= k < model.n_instances for k in self.keys):
+            raise ValueError(f"instances to log must be in 0..{model.n_instances - 1}, got {self.keys}")
         self.recording_id = recording_id or f"pantotaichi-{uuid.uuid4().hex[:12]}"
         self.rrd_path, self.url, self.rec = None, None, None
         if mode == "none":

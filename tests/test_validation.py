@@ -1,0 +1,18 @@
+"""Table 1: `pantotaichi validate --json` (80 km/h baseline, paper protocol) within 20 % of
+the line test for min, max, mean and std (issue 2, "Done when")."""
+import json
+
+from typer.testing import CliRunner
+
+from pantotaichi_cli.main import app
+
+
+def test_validate_json_within_20_percent():
+    res = CliRunner().invoke(app, ["validate", "--json"])
+    assert res.exit_code == 0, res.output
+    table = json.loads(res.stdout)
+    assert set(table) == {"min", "max", "mean", "std"}
+    for key, row in table.items():
+        assert set(row) == {"ours", "line_test", "paper", "rel_error"}
+        assert row["rel_error"] == abs(row["ours"] - row["line_test"]) / row["line_test"]
+        assert row["rel_error"] < 0.20, (key, row)
