@@ -107,3 +107,27 @@ def test_ctrl_c_exits_130_and_keeps_a_valid_archive(tmp_path, monkeypatch):
     meta, results = read_archive(tmp_path / "x.mcap", strict=True)
     assert meta["archive"]["interrupted"] and meta["archive"]["unfinished"] == [0] and results == []
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.mcap", "x.rrd"]
+
+
+def test_real_sigint_leaves_a_valid_archive(tmp_path):
+    """A SIGINT sent to the process mid-run (not a simulated KeyboardInterrupt)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    path = tmp_path / "sig.mcap"
+    code = "from pantotaichi_cli.main import app; app()"
+    proc = subprocess.Popen([sys.executable, "-c", code, "run", *SHORT[:4], "--t-end", "6", "--mcap", str(path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=dict(os.environ, COLUMNS="100"))
+    deadline = time.monotonic() + 60
+    while not any(p.name.startswith(".sig.mcap.partial") for p in tmp_path.iterdir()):
+        assert time.monotonic() < deadline and proc.poll() is None, proc.communicate()
+        time.sleep(0.1)
+    time.sleep(1.0)   # well inside the 3 s run (≥ 5 s of numpy stepping)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err.decode()
+    meta, results = read_archive(path, strict=True)
+    assert meta["archive"]["interrupted"] and results == []
+    assert [p.name for p in tmp_path.iterdir()] == ["sig.mcap"]
