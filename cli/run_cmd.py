@@ -133,6 +133,9 @@ def run(
     if engine != Engine.reference:
         step_plan(timeline, dt)   # a dt that does not divide the output interval fails now
     model = build_model(specs, variant=variant.value, elements_per_span=elements_per_span, timeline=timeline)
+    if engine != Engine.reference:
+        from pantotaichi.sweep_checks import check_stability
+        check_stability(model, dt)   # a dt above the scheme's stability limit fails before running
     logger = RerunLogger(model, mode, rrd_path=rrd, keys=keys) if mode != "none" else None
     results = _execute(model, engine.value, config, mcap, logger, deflection_every)
     _report(results, logger, mcap, json_out)

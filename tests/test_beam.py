@@ -276,8 +276,8 @@ def test_moving_loads_superpose_and_damping_dissipates():
     # Rayleigh damping α_R M + β_R K only removes energy: the free vibration after the
     # load leaves decays (checked on the beam energy ½vᵀMv + ½qᵀKq at two later times).
     mesh = line.build_line(LineParams(), n_spans=2, elements_per_span=4)
-    v, t_end = 40.0, 0.6
-    t = np.linspace(0, t_end, 61)
+    v, t_end = 50.0, 0.45
+    t = np.linspace(0, t_end, 46)
     a = moving_load_response(mesh, 1.0, [100.0], v, [0.0], t_end, t_eval=t)
     b = moving_load_response(mesh, 1.0, [80.0], v, [-0.3], t_end, t_eval=t)
     ab = moving_load_response(mesh, 1.0, [100.0, 80.0], v, [0.0, -0.3], t_end, t_eval=t)

@@ -15,12 +15,17 @@ SP = SupportDeviationParams()
 def test_adverse_friction_bounds_and_normalisation():
     # SPEC §3: μ = clip(μ0 (1 + aμ η), μmin, μmax) with max|η| = 1, so μ spans the nominal
     # 0.45–0.75 and touches one end; the clip [0.38, 0.78] never binds (0.45 > 0.38).
+    # The field is drawn and normalised over FIELD_LENGTH (≥ any line), then cut.
     eta = scenario.correlated_field(400, FP.sample_spacing, FP.correlation_length, 2026)
     assert np.max(np.abs(eta)) == pytest.approx(1.0, abs=1e-15)
-    mu = scenario.friction_samples("adverse", 100.0, FP, 2026)
+    mu = scenario.friction_samples("adverse", scenario.FIELD_LENGTH, FP, 2026)
     assert np.all((mu >= FP.mu_min) & (mu <= FP.mu_max))
     assert np.max(np.abs(mu - FP.adverse_mu0)) == pytest.approx(FP.adverse_mu0 * FP.adverse_amplitude, rel=1e-12)
-    assert len(mu) * FP.sample_spacing >= 100.0
+    short = scenario.friction_samples("adverse", 100.0, FP, 2026)
+    assert len(short) * FP.sample_spacing >= 100.0
+    # an instance's field does not depend on the line length of its ensemble
+    assert np.array_equal(short, mu[:len(short)])
+    assert np.all(np.abs(short - FP.adverse_mu0) <= FP.adverse_mu0 * FP.adverse_amplitude + 1e-15)
     assert np.all(scenario.friction_samples("baseline", 100.0, FP, 2026) == FP.baseline_mu)
     with pytest.raises(ValueError):
         scenario.friction_samples("winter", 100.0, FP, 2026)
@@ -73,8 +78,10 @@ def test_friction_and_heights_use_independent_streams():
 
 
 def test_wire_irregularity_rms_and_interpolation():
-    r = scenario.wire_irregularity(100.0, 0.25, 2e-3, 0.75, 2026)
+    # unit-RMS field over FIELD_LENGTH scaled by rms (exact over the whole field)
+    r = scenario.wire_irregularity(scenario.FIELD_LENGTH, 0.25, 2e-3, 0.75, 2026)
     assert np.sqrt(np.mean(r**2)) == pytest.approx(2e-3, rel=1e-12)
+    assert np.array_equal(scenario.wire_irregularity(100.0, 0.25, 2e-3, 0.75, 2026), r[:402])
     assert np.all(scenario.wire_irregularity(100.0, 0.25, 0.0, 0.75, 2026) == 0.0)
     # mu_at is linear interpolation: exact at samples and midpoints; slope_at its slope
     s = np.array([[0.25 * 7, 0.25 * 7.5]])

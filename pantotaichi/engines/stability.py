@@ -58,18 +58,3 @@ def max_stable_dt(model, instance: int = 0, lo: float = 1e-5, hi: float = 2e-2, 
             break
     _CACHE[key] = lo
     return lo
-
-
-def check_dt(model, dt: float) -> None:
-    """One-line ``ValueError`` when dt exceeds the stability limit of the ensemble's instances.
-
-    Checks the instances with the extreme spring-box stiffness and support factor.
-    """
-    cand = {0, int(np.argmax(model.support_factor))}
-    if model.variant == "multibody":
-        cand |= {int(np.argmax(model.design["kb"])), int(np.argmin(model.design["kb"]))}
-    for i in sorted(cand):
-        limit = max_stable_dt(model, i)
-        if dt > limit:
-            raise ValueError(f"dt = {dt:g} s is above the scheme's stability limit {limit:.3g} s "
-                             f"(instance {i}); use dt ≤ {limit:.3g} s")
