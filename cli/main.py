@@ -4,6 +4,7 @@ from __future__ import annotations
 import os
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # small dense solves: threads only contend
 
 import typer  # noqa: E402
 

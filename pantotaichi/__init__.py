@@ -8,6 +8,7 @@ import os as _os
 # Taichi prints banners on stdout and looks for updates online: stdout carries results.
 _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 _os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+_os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # effective only if numpy is not loaded yet
 
 from .config import EngineConfig, ReferenceConfig  # noqa: E402
 from .engines import ENGINES, simulate  # noqa: E402

@@ -1,3 +1,7 @@
 import os
 
+# Before numpy is imported: multi-threaded BLAS on small dense systems (the reference path's
+# 226x226 LU) only contends on a 2-core machine (energy test: 131 s → 3.7 s).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")

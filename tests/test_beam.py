@@ -262,13 +262,14 @@ def test_moving_force_matches_modal_solution_with_rayleigh_damping(speed):
 @pytest.mark.slow
 def test_moving_force_matches_fryba_undamped():
     # Reference: Frýba's undamped solution (α = β = 0). Undamped, the FE modes up to
-    # ~2e5 rad/s that every node crossing excites must be resolved in time (≈ 30 s of
-    # solve_ivp). Same model error budget as above (1e-4) plus the global error of the
-    # loosened solver (rtol 1e-7 over ~1e4 undamped periods of the highest modes:
-    # ≈ 1e-7 · 1e4 = 1e-3). Tolerance 2e-3.
+    # ~2e5 rad/s that every node crossing excites must be resolved in time (minutes of
+    # solve_ivp). Same model error budget as above (1e-4); the phase error that the
+    # loosened solver (rtol 1e-7) accumulates over ~1e4 periods of those modes acts only on
+    # their own amplitude, ≤ Σ_{n>8} n⁻⁵ ≈ 6e-5 of δ_st, and mode 1 sees ~1 period
+    # (≈ 1e-7). Tolerance 2e-4.
     err = _moving_force_error(120 / 3.6, 0.0, 0.0, rtol=1e-7, atol=1e-11)
     print(f"measured: moving force undamped (Frýba), max midspan error / δ_st = {err:.2e}")
-    assert err < 2e-3, err
+    assert err < 2e-4, err
 
 
 def test_moving_loads_superpose_and_damping_dissipates():

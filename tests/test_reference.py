@@ -43,3 +43,40 @@ def test_reference_run_force_balance(run):
     assert np.isfinite([ind["eta_phi"], ind["eta_U"], ind["pearson_pitch_diff"]]).all()
     # the wire moves: the contact force varies along the line (not a frozen run)
     assert ind["std"] > 1.0
+
+
+def test_reference_jacobian_matches_finite_differences():
+    # The reference Jacobian (exact beam block, exact contact coupling, forward-difference
+    # pantograph block with h = 1e-7 (1 + |y|)) against central differences of the RHS at a
+    # running state with random velocities. Forward differences err by O(h·|f''|/|f'|) ≈
+    # 1e-7–1e-6 relative; the central ones by O(h²). Tolerance 1e-5 of each block's
+    # largest entry. A wrong Jacobian does not change results, but it costs Newton
+    # iterations and step rejections, i.e. the wall time item 5 of issue 2 asks for.
+    from pantotaichi.reference.solver import _System
+    from pantotaichi.verification import initial_state
+
+    model = build_model([InstanceSpec()], timeline=Timeline(t_end=3.2, window_start=3.1))
+    system = _System(model)
+    rng = np.random.default_rng(0)
+    y = initial_state(model)
+    a, b = model.n_coords, model.line.n_dof
+    y[a:2 * a] = 0.01 * rng.standard_normal(a)
+    y[2 * a + b:] = 1e-3 * rng.standard_normal(b)
+    t = 3.05
+    jac = system.jac(t, y)
+    fd = np.empty_like(jac)
+    for j in range(len(y)):
+        h = 1e-6 * (1 + abs(y[j]))
+        yp, ym = y.copy(), y.copy()
+        yp[j] += h
+        ym[j] -= h
+        fd[:, j] = (system.rhs(t, yp) - system.rhs(t, ym)) / (2 * h)
+    cuts = [slice(0, a), slice(a, 2 * a), slice(2 * a, 2 * a + b), slice(2 * a + b, len(y))]
+    worst = 0.0
+    for r in cuts:
+        for c in cuts:
+            scale = np.max(np.abs(fd[r, c]))
+            err = np.max(np.abs(jac[r, c] - fd[r, c]))
+            assert err <= 1e-5 * scale + 1e-12
+            worst = max(worst, err / scale if scale else 0.0)
+    print(f"measured: reference Jacobian vs central differences, worst block relative error {worst:.1e}")
