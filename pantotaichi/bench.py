@@ -35,7 +35,7 @@ def _throughput(model, engine, config):
 
 
 def run_benchmark(sizes=DEFAULT_SIZES, dt: float = 1e-4, duration: float = 0.5, numpy_duration: float = 0.05,
-                  reference_duration: float = 0.02, backend: str = "cpu", precision: str = "f64",
+                  reference_duration: float = 0.1, backend: str = "cpu", precision: str = "f64",
                   numpy_max_n: int = 1024, log=None) -> list:
     """Benchmark records, one per ensemble size (see module docstring)."""
     log = log or (lambda msg: None)

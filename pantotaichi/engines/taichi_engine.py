@@ -56,7 +56,8 @@ def _constants(model, config) -> dict:
          "kj": float(p.contact.stiffness), "cj": float(p.contact.damping),
          "mu_spacing": float(model.mu_spacing),
          "rayleigh_alpha": float(line.params.rayleigh_alpha), "rayleigh_beta": float(line.params.rayleigh_beta),
-         "variant": model.variant, "divergence_force": float(config.divergence_force)}
+         "variant": model.variant, "divergence_force": float(config.divergence_force),
+         "block_dim": 1 if _STATE["arch"] in (None, "x64", "arm64") else 64}
     b = model.body
     if model.variant == "multibody":
         pp = b.params
@@ -148,7 +149,8 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
     order = ["qp", "vp", "qc", "vc", "qc0", "w", "x", "des", "mu", "rough", "group", "sfac", "kband",
              "mband", "mfac", "dead", "out", "snap", "run"]
     args = [arrays[k] for k in order]
-    kern["advance"](0, 0, plan.t_start, plan.dt, plan.rec_every, snap_every, 0, 0, *args)   # compile
+    stride = 1 if consts["block_dim"] > 1 else max(1, -(-2048 // n))   # see taichi_kernels.advance
+    kern["advance"](0, 0, plan.t_start, plan.dt, plan.rec_every, snap_every, 0, 0, stride, *args)   # compile
     ti.sync()
     compile_s = time.perf_counter() - t0
     rec, snaps = _initial_samples(model, snap_every)
@@ -160,7 +162,8 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
         steps = min(per_launch, plan.n_steps - done)
         sample0 = done // plan.rec_every + 1
         snap0 = (done // plan.rec_every) // snap_every + 1 if snap_every else 0
-        kern["advance"](steps, done, plan.t_start, plan.dt, plan.rec_every, snap_every, sample0, snap0, *args)
+        kern["advance"](steps, done, plan.t_start, plan.dt, plan.rec_every, snap_every, sample0, snap0, stride,
+                        *args)
         ti.sync()
         done += steps
         out = arrays["out"].to_numpy()[:, : steps // plan.rec_every]

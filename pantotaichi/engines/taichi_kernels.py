@@ -29,6 +29,9 @@ def make_kernels(c: dict):
     MULTI = c["variant"] == "multibody"
     NCH = 4 * K + 1
     FLIM = c["divergence_force"]
+    # CPU: one instance per task, so every core gets work even for small ensembles (each task
+    # runs thousands of steps); GPU: threads per block
+    BLOCK = c.get("block_dim", 1)
     vecp = ti.types.vector(NP, real)
     veck = ti.types.vector(K, real)
     arr1 = ti.types.ndarray(dtype=real, ndim=1)
@@ -284,15 +287,20 @@ def make_kernels(c: dict):
 
     @ti.kernel
     def advance(n_steps: ti.i32, step0: ti.i32, t_start: real, dt: real, rec_every: ti.i32,
-                snap_every: ti.i32, sample0: ti.i32, snap0: ti.i32,
+                snap_every: ti.i32, sample0: ti.i32, snap0: ti.i32, stride: ti.i32,
                 qp: arr2, vp: arr2, qc: arr2, vc: arr2, qc0: arr2, w: arr2, x: arr2,
                 des: arr2, mu: arr2, rough: arr2, group: iarr1, sfac: arr3, kband: arr3,
                 mband: arr3, mfac: arr3, dead: iarr1, out: arr3, snap: arr3, run: arr1):
         """Advance every live instance by ``n_steps`` IMEX steps and record samples."""
         ND = qc.shape[1]
         NNODE = ND // 2
-        for s_inst in range(qp.shape[0]):
-            if dead[s_inst] == 0:
+        # Taichi's CPU backend hands out the outer range in blocks of several hundred
+        # iterations, so a small ensemble would run on one core: spread the instances over
+        # a range ``stride`` times longer (only every stride-th iteration works).
+        ti.loop_config(block_dim=BLOCK)
+        for tid in range(qp.shape[0] * stride):
+            s_inst = tid // stride
+            if tid % stride == 0 and dead[s_inst] == 0:
                 q = load_vec(qp, s_inst)
                 v = load_vec(vp, s_inst)
                 g = group[s_inst]
