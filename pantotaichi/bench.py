@@ -13,7 +13,6 @@ from dataclasses import replace
 from .config import EngineConfig, ReferenceConfig
 from .engines import simulate
 from .model import InstanceSpec, Timeline, build_model
-from .sysinfo import system_info
 
 DEFAULT_SIZES = (1, 8, 64, 256, 1024)
 
@@ -69,6 +68,3 @@ def single_run_time(dt: float = 1e-4, backend: str = "cpu") -> dict:
     return {"wall_s": time.perf_counter() - t, "kernel_s": res.meta["wall_s"], "dt": dt,
             "backend": res.meta["backend"]}
 
-
-def machine() -> dict:
-    return system_info()
