@@ -64,5 +64,23 @@ from .bench_cmd import bench  # noqa: E402
 app.command()(bench)
 
 
-def main():  # pragma: no cover
-    app()
+def main(argv=None) -> None:
+    """Console entry point: Typer's own usage errors (unknown option, bad value type) become
+    the same one-line ``error: ...`` with exit code 2 as the library's input errors."""
+    import sys
+    try:
+        code = app(args=argv, standalone_mode=False)
+    except KeyboardInterrupt:
+        sys.stderr.write("interrupted\n")
+        sys.exit(130)
+    except Exception as exc:   # click's UsageError/Abort live in typer's vendored click
+        if type(exc).__name__ == "Abort":
+            sys.stderr.write("interrupted\n")
+            sys.exit(130)
+        if getattr(exc, "exit_code", None) == 2 and hasattr(exc, "format_message"):
+            msg = " ".join(exc.format_message().split())
+            if msg:                      # empty for "no arguments": the help was printed
+                sys.stderr.write(f"error: {msg}\n")
+            sys.exit(2)
+        raise
+    sys.exit(code if isinstance(code, int) else 0)

@@ -152,3 +152,17 @@ def test_change_ratio_outside_30_percent(tmp_path, monkeypatch):
                                       "--r", "0.1,0,0.35,0"])
     one_line_error(result, "[-0.30, 0.30]")
     assert os.listdir(tmp_path) == []
+
+
+def test_usage_errors_are_one_line_through_the_entry_point():
+    """Typer's own usage errors (unknown option, bad type) via the console entry point:
+    one `error:` line on stderr, exit code 2, no box and no traceback."""
+    import subprocess
+    import sys
+    for args in (["run", "--nope"], ["run", "--speed", "abc"], ["sweep", "--chunk-size", "x"]):
+        p = subprocess.run([sys.executable, "-c", "from pantotaichi_cli.main import main; main()", *args],
+                           capture_output=True, text=True, timeout=120)
+        assert p.returncode == 2, (args, p.stderr)
+        lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
+        assert len(lines) == 1 and lines[0].startswith("error:"), (args, p.stderr)
+        assert "Traceback" not in p.stderr and "╭" not in p.stderr
