@@ -19,8 +19,8 @@ study_app = typer.Typer(no_args_is_help=True, add_completion=False,
 
 ENGINE = typer.Option("taichi", "--engine", help="taichi | numpy | reference")
 QUICK = typer.Option(False, "--quick", help="short protocol: run 3.0–3.6 s, dt 0.2 ms")
-DT = typer.Option(None, "--dt", help="engine time step [s] (default: engine default, 0.2 ms with --quick)")
-T_END = typer.Option(None, "--t-end", help="end of the simulation [s] (default 5.0, 3.6 with --quick)")
+DT = typer.Option(None, "--dt", help="engine time step \\[s] (default: engine default, 0.2 ms with --quick)")
+T_END = typer.Option(None, "--t-end", help="end of the simulation \\[s] (default 5.0, 3.6 with --quick)")
 JSON = typer.Option(False, "--json", help="print a JSON object on stdout")
 R_OPT = typer.Option(None, "--r", help="optimised change ratios 'l0,lk,kb,cb' (default: run the optimisation)")
 
