@@ -100,6 +100,8 @@ def run(
     variant: Variant = typer.Option(Variant.multibody, case_sensitive=False),
     engine: Engine = typer.Option(Engine.taichi, case_sensitive=False),
     dt: float = typer.Option(1e-4, help="time step \\[s] (ensemble engines)"),
+    backend: str = typer.Option("cpu", help="taichi backend: cpu | gpu | cuda | vulkan | auto (falls back to cpu)"),
+    precision: str = typer.Option("f64", help="taichi precision: f64 | f32"),
     t_end: float = typer.Option(5.0, help="end of the run \\[s]"),
     window_start: float = typer.Option(3.2, help="start of the statistics window \\[s]"),
     start: Start = typer.Option(Start.static, case_sensitive=False, help="static | raise"),
@@ -129,7 +131,11 @@ def run(
     for path in (mcap, rrd):   # fail before any simulation (and before any file is created)
         if path is not None:
             check_writable(path)
-    config = EngineConfig(dt=dt, snapshot_every=snapshot_every)
+    if backend not in ("cpu", "gpu", "cuda", "vulkan", "auto"):
+        raise ValueError(f"unknown backend {backend!r}; choose from cpu, gpu, cuda, vulkan, auto")
+    if precision not in ("f64", "f32"):
+        raise ValueError(f"precision must be f64 or f32, got {precision!r}")
+    config = EngineConfig(dt=dt, snapshot_every=snapshot_every, backend=backend, precision=precision)
     if engine != Engine.reference:
         step_plan(timeline, dt)   # a dt that does not divide the output interval fails now
     model = build_model(specs, variant=variant.value, elements_per_span=elements_per_span, timeline=timeline)

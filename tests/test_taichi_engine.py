@@ -126,3 +126,14 @@ def test_f32_runs_close_to_f64(pair):
     b = simulate(one, "taichi", EngineConfig(dt=1e-4))[0]
     for k in ("eta_phi", "eta_sigma", "eta_U", "mean"):
         assert a.indices[k] == pytest.approx(b.indices[k], rel=0.02), k
+
+
+def test_gpu_backend_falls_back_and_reports(pair):
+    """`backend="gpu"` runs on a device when one is usable, else falls back to the CPU;
+    either way the backend in use is reported and the result matches the CPU's."""
+    one = pair.subset([0])
+    gpu = simulate(one, "taichi", EngineConfig(dt=2e-4, backend="gpu"))[0]
+    cpu = simulate(one, "taichi", EngineConfig(dt=2e-4, backend="cpu"))[0]
+    assert gpu.status == "ok" and gpu.meta["backend"] in ("x64", "arm64", "cuda", "vulkan")
+    assert cpu.meta["backend"] in ("x64", "arm64")
+    assert gpu.indices["eta_sigma"] == pytest.approx(cpu.indices["eta_sigma"], rel=1e-9)
