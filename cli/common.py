@@ -3,11 +3,12 @@ from __future__ import annotations
 
 import functools
 import json
-import math
 import sys
 
 import typer
 from rich.console import Console
+
+from pantotaichi.sweep_io import json_safe
 
 err_console = Console(stderr=True)
 
@@ -37,18 +38,6 @@ def guarded(func):
     return wrapper
 
 
-def _clean(obj):
-    if isinstance(obj, float):
-        return None if math.isnan(obj) or math.isinf(obj) else obj
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if hasattr(obj, "item"):
-        return _clean(obj.item())
-    return obj
-
-
 def print_json(obj) -> None:
     """Results on stdout as JSON (NaN becomes null)."""
-    sys.stdout.write(json.dumps(_clean(obj), indent=2) + "\n")
+    sys.stdout.write(json.dumps(json_safe(obj), indent=2) + "\n")

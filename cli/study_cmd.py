@@ -114,7 +114,7 @@ def optimise(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT
     from pantotaichi.studies.objective import Weights
     from pantotaichi.studies.optimisation import run_optimisation
     out = run_optimisation(_config(engine, quick, dt, t_end), Weights.named(weights))["summary"]
-    _emit(out, json_out, lambda d: [f"r: " + "  ".join(f"{k} {v:+.3f}" for k, v in d["r"].items()),
+    _emit(out, json_out, lambda d: ["r: " + "  ".join(f"{k} {v:+.3f}" for k, v in d["r"].items()),
                                     f"J {d['J0']:.4f} → {d['J']:.4f} ({d['J_reduction_pct']:.2f} %)",
                                     "before: " + _fmt_idx(d["table5"]["before"]),
                                     "after:  " + _fmt_idx(d["table5"]["after"])])

@@ -12,8 +12,8 @@ import json
 import math
 import os
 import tempfile
-from pathlib import Path
 
+from .io.paths import check_writable
 from .sweep import KMH
 
 SPEC_COLUMNS = ("speed_kmh", "scenario", "friction_seed", "height_seed", "l0", "lk", "kb", "cb",
@@ -39,6 +39,7 @@ def result_row(instance: int, spec, result) -> dict:
     return row
 
 
+
 def json_safe(obj):
     """NaN/inf → None and numpy scalars → Python, recursively (strict JSON)."""
     if isinstance(obj, float):
@@ -50,21 +51,6 @@ def json_safe(obj):
     if hasattr(obj, "item"):
         return json_safe(obj.item())
     return obj
-
-
-def check_writable(path) -> Path:
-    """Fail now (one-line ``OSError``) if ``path`` cannot be created or replaced."""
-    path = Path(path)
-    parent = path.parent if str(path.parent) else Path(".")
-    if path.is_dir():
-        raise OSError(f"output path {path} is a directory")
-    if not parent.is_dir():
-        raise OSError(f"cannot write {path}: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise OSError(f"cannot write {path}: directory {parent} is not writable")
-    if path.exists() and not os.access(path, os.W_OK):
-        raise OSError(f"cannot write {path}: file is read-only")
-    return path
 
 
 class AtomicFile:

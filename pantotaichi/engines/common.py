@@ -84,7 +84,6 @@ class ChunkEmitter:
     def __init__(self, model, on_chunk):
         self.on_chunk = on_chunk
         self.t = model.timeline.sample_times()
-        self.snap_t = None
         self.sent = 0
         self.sent_snaps = 0
 

@@ -85,7 +85,6 @@ def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool 
     solver = BeamSolver(model, dt)
     qp, vp = model.q_start.copy(), np.zeros_like(model.q_start)
     qc, vc = model.qc_start.copy(), np.zeros_like(model.qc_start)
-    qc0 = model.qc0
     rec = {}
     snaps = [] if config.snapshot_every > 0 else None
     dead = np.zeros(n, bool)
