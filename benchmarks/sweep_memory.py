@@ -19,8 +19,8 @@ import sys
 CHILD = r"""
 import json, resource, sys, tempfile, tracemalloc
 from pantotaichi.sweep import make_plan
-from pantotaichi.sweep_io import CsvSink
-from pantotaichi.sweep_run import run_sweep
+from pantotaichi.sweep.sinks import CsvSink
+from pantotaichi.sweep.run import run_sweep
 n, chunk, t_end, dt = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
 # friction_seed as the swept axis: n distinct instances, all on the same line
 plan = make_plan([f"friction_seed=0:{n - 1}:{n}"], settings={"engine": "numpy", "dt": dt,

@@ -8,7 +8,7 @@ import sys
 import typer
 from rich.console import Console
 
-from pantotaichi.sweep_io import json_safe
+from pantotaichi.io.jsondata import jsonable
 
 err_console = Console(stderr=True)
 
@@ -34,10 +34,13 @@ def guarded(func):
             raise
         except (UserError, ValueError, OSError, KeyError) as exc:
             msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            suggested = getattr(exc, "suggested_dt", None)    # engines.stability.UnstableTimeStep
+            if suggested is not None:
+                msg += f"; use --dt {suggested:g} or smaller"
             fail(msg)
     return wrapper
 
 
 def print_json(obj) -> None:
     """Results on stdout as JSON (NaN becomes null)."""
-    sys.stdout.write(json.dumps(json_safe(obj), indent=2) + "\n")
+    sys.stdout.write(json.dumps(jsonable(obj), indent=2) + "\n")

@@ -11,6 +11,8 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from pantotaichi.params import KMH
+
 from .common import err_console, guarded, print_json
 
 
@@ -45,7 +47,7 @@ class Start(str, Enum):
 def build_specs(speeds_kmh, scenario, friction_seeds, height_seeds, design) -> list:
     """One InstanceSpec per (speed, friction seed, height seed) combination."""
     from pantotaichi.model import InstanceSpec
-    return [InstanceSpec(speed=v / 3.6, scenario=scenario, friction_seed=fs, height_seed=hs, **design)
+    return [InstanceSpec(speed=v * KMH, scenario=scenario, friction_seed=fs, height_seed=hs, **design)
             for v, fs, hs in itertools.product(speeds_kmh, friction_seeds, height_seeds)]
 
 
@@ -56,7 +58,7 @@ def print_indices(results, title: str) -> None:
         t.add_column(Text(col), justify="right")   # Text: "[km/h]" is not rich markup
     for r in results:
         ind, spec = r.indices, r.meta.get("spec", {})
-        t.add_row(str(r.meta.get("key", r.meta.get("instance", ""))), f"{spec.get('speed', float('nan')) * 3.6:.1f}",
+        t.add_row(str(r.meta.get("key", r.meta.get("instance", ""))), f"{spec.get('speed', float('nan')) / KMH:.1f}",
                   str(spec.get("scenario", "")), r.status,
                   *(f"{ind.get(k, float('nan')):.4g}" for k in ("eta_phi", "eta_sigma", "eta_U", "mean")))
     Console().print(t)
@@ -116,7 +118,6 @@ def run(
 ):
     """Simulate one instance (or the product of repeated --speed/--*-seed values)."""
     from pantotaichi.config import EngineConfig
-    from pantotaichi.engines.common import step_plan
     from pantotaichi.io.paths import check_writable
     from pantotaichi.io.rerun_io import RerunLogger, parse_instances
     from pantotaichi.model import Timeline, build_model
@@ -131,17 +132,9 @@ def run(
     for path in (mcap, rrd):   # fail before any simulation (and before any file is created)
         if path is not None:
             check_writable(path)
-    if backend not in ("cpu", "gpu", "cuda", "vulkan", "auto"):
-        raise ValueError(f"unknown backend {backend!r}; choose from cpu, gpu, cuda, vulkan, auto")
-    if precision not in ("f64", "f32"):
-        raise ValueError(f"precision must be f64 or f32, got {precision!r}")
     config = EngineConfig(dt=dt, snapshot_every=snapshot_every, backend=backend, precision=precision)
-    if engine != Engine.reference:
-        step_plan(timeline, dt)   # a dt that does not divide the output interval fails now
+    config.validate()
     model = build_model(specs, variant=variant.value, elements_per_span=elements_per_span, timeline=timeline)
-    if engine != Engine.reference:
-        from pantotaichi.sweep_checks import check_stability
-        check_stability(model, dt)   # a dt above the scheme's stability limit fails before running
     logger = RerunLogger(model, mode, rrd_path=rrd, keys=keys) if mode != "none" else None
     results = _execute(model, engine.value, config, mcap, logger, deflection_every)
     _report(results, logger, mcap, json_out)

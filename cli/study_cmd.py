@@ -48,10 +48,15 @@ def _r_vector(cfg, text: Optional[str]) -> tuple:
         _log("no --r given: running the optimisation first")
         r = run_optimisation(cfg)["summary"]["r"]
         return tuple(r[k] for k in ("l0", "lk", "kb", "cb"))
-    parts = [float(v) for v in text.split(",")]
-    if len(parts) != 4 or any(abs(v) > 0.30 + 1e-12 for v in parts):
-        raise ValueError("--r needs four comma-separated ratios in [-0.30, 0.30] (l0,lk,kb,cb)")
-    return tuple(parts)
+    from pantotaichi.studies.search import BOUND, validate_change_ratio
+    parts = text.split(",")
+    usage = f"--r needs four comma-separated ratios in [-{BOUND:.2f}, {BOUND:.2f}] (l0,lk,kb,cb)"
+    if len(parts) != 4:
+        raise ValueError(usage)
+    try:
+        return tuple(validate_change_ratio(v) for v in parts)
+    except ValueError as exc:
+        raise ValueError(f"{usage}: {exc}") from None
 
 
 def _emit(data: dict, json_out: bool, lines) -> None:
@@ -178,9 +183,9 @@ def scan(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
 
 def _write(path: Optional[Path], obj) -> None:
     if path is not None:
-        from pantotaichi.studies.reproduce import _jsonable
+        from pantotaichi.io.jsondata import jsonable
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(_jsonable(obj), indent=1), encoding="utf-8")
+        path.write_text(json.dumps(jsonable(obj), indent=1), encoding="utf-8")
 
 
 REPRODUCE_KEYS = ("table2", "table3", "table4", "table5", "table7", "table8", "sensitivity_ranking", "config",

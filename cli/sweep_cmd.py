@@ -1,7 +1,7 @@
 """``pantotaichi sweep``: ensemble sweeps from ``--set`` grids/lists or a TOML file.
 
 Thin edge (STYLE): parsing, checks and execution are in ``pantotaichi.sweep`` /
-``pantotaichi.sweep_run`` / ``pantotaichi.sweep_io``; this module maps options onto them,
+``pantotaichi.sweep.run`` / ``pantotaichi.sweep.sinks``; this module maps options onto them,
 prints the table on stdout and the progress bar on stderr.
 """
 from __future__ import annotations
@@ -26,7 +26,7 @@ _TABLE_INDICES = (("eta_phi", "η_φ\n[deg]", "{:.3f}"), ("eta_sigma", "η_σ\n[
 
 def _open_sinks(plan, csv_path, json_path, json_stdout, mcap_path):
     """Open every output before simulating: an unwritable path fails now, with nothing run."""
-    from pantotaichi.sweep_io import ArchiveSink, CsvSink, JsonSink, Sinks
+    from pantotaichi.sweep.sinks import ArchiveSink, CsvSink, JsonSink, Sinks
     paths = [Path(p).resolve() for p in (csv_path, json_path, mcap_path) if p is not None]
     if len(set(paths)) < len(paths):
         raise ValueError("--csv, --json-out and --mcap must name different files")
@@ -45,8 +45,8 @@ def _open_sinks(plan, csv_path, json_path, json_stdout, mcap_path):
 def _run_with_progress(plan, sinks, show: bool, preview_rows: int):
     """Run the sweep with a rich progress bar on stderr, advanced per block of steps."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-    from pantotaichi.sweep_io import ArchiveSink
-    from pantotaichi.sweep_run import run_sweep
+    from pantotaichi.sweep.sinks import ArchiveSink
+    from pantotaichi.sweep.run import run_sweep
     archive = next((s.writer for s in sinks.items if isinstance(s, ArchiveSink)), None)
     if not show:
         return run_sweep(plan, sinks, None, preview_rows, archive)

@@ -13,13 +13,14 @@ from dataclasses import replace
 from .config import EngineConfig, ReferenceConfig
 from .engines import simulate
 from .model import InstanceSpec, Timeline, build_model
+from .params import KMH
 
 DEFAULT_SIZES = (1, 8, 64, 256, 1024)
 
 
 def _model(n: int, duration: float, elements_per_span: int = 4):
     """N adverse instances on the full 5 s line (106 beam dofs), simulated for ``duration``."""
-    specs = [InstanceSpec(speed=120 / 3.6, scenario="adverse", friction_seed=2026 + i) for i in range(n)]
+    specs = [InstanceSpec(speed=120 * KMH, scenario="adverse", friction_seed=2026 + i) for i in range(n)]
     full = build_model(specs, elements_per_span=elements_per_span, timeline=Timeline())
     return replace(full, timeline=Timeline(t_end=3.0 + duration, window_start=3.0, start="static"))
 
@@ -61,7 +62,7 @@ def run_benchmark(sizes=DEFAULT_SIZES, dt: float = 1e-4, duration: float = 0.5, 
 
 def single_run_time(dt: float = 1e-4, backend: str = "cpu") -> dict:
     """Wall time of one full 5 s, 120 km/h instance (static start: 2 s of running) after compile."""
-    m = build_model([InstanceSpec(speed=120 / 3.6, scenario="adverse")], timeline=Timeline())
+    m = build_model([InstanceSpec(speed=120 * KMH, scenario="adverse")], timeline=Timeline())
     simulate(m, "taichi", EngineConfig(dt=dt, backend=backend))           # compile / warm
     t = time.perf_counter()
     res = simulate(m, "taichi", EngineConfig(dt=dt, backend=backend))[0]

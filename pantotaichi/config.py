@@ -3,6 +3,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+BACKENDS = ("cpu", "gpu", "cuda", "vulkan", "auto")
+"""Taichi backends; every one but ``cpu`` falls back to the CPU when no device is usable."""
+PRECISIONS = ("f64", "f32")
+
 
 @dataclass(frozen=True)
 class ReferenceConfig:
@@ -27,3 +31,13 @@ class EngineConfig:
     keep_histories: bool = True
     steps_per_launch: int = 1000  # time steps per kernel launch (one progress tick)
     divergence_force: float = 1e5  # |F| above this [N] flags an instance as diverged
+    check_stability: bool = True  # refuse a dt above the stability limit before running
+
+    def validate(self) -> None:
+        """One-line ``ValueError`` for a bad setting."""
+        if self.precision not in PRECISIONS:
+            raise ValueError(f"precision must be one of {', '.join(PRECISIONS)}, got {self.precision!r}")
+        if self.backend not in BACKENDS:
+            raise ValueError(f"unknown backend {self.backend!r}; choose from {', '.join(BACKENDS)}")
+        if not (self.dt > 0 and self.dt < float("inf")):
+            raise ValueError(f"dt must be > 0 s, got {self.dt:g}")

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields, replace
 
 G = 9.81  # gravitational acceleration [m/s^2]
+KMH = 1.0 / 3.6  # [m/s] per [km/h]: speeds are given in km/h (the paper's unit), kept in m/s
 
 
 @dataclass(frozen=True)
@@ -53,7 +54,7 @@ class LineParams:
     Calibration parameter (80 km/h line test only), docs/parameters.md."""
     wire_irregularity_correlation: float = 1.0
     """Correlation length of r(s) [m] (a priori: short-wave wear/clamp irregularity)."""
-    min_line_speed: float = 160.0 / 3.6
+    min_line_speed: float = 160.0 * KMH
     """The line is sized for at least this speed [m/s] (and the run's t_end), so that an
     instance's result does not depend on the fastest instance of its ensemble (reflections
     from the line's far end change indices by ~1 % otherwise). Choice."""
@@ -177,3 +178,25 @@ def with_updates(obj, **kw):
     if bad:
         raise ValueError(f"unknown parameter(s) {bad} for {type(obj).__name__}")
     return replace(obj, **kw)
+
+
+def apply_overrides(params: Parameters, overrides: dict) -> Parameters:
+    """``params`` with ``{section: {field: value}}`` applied; names checked, types kept."""
+    from .inputs import check_name, parse_number
+    sections = field_names(Parameters)
+    for section, values in overrides.items():
+        check_name(section, sections, "parameter section")
+        if not isinstance(values, dict):
+            raise ValueError(f"params.{section} must be a table of field = value")
+        obj = getattr(params, section)
+        names = field_names(type(obj))
+        kw = {}
+        for fname, value in values.items():
+            check_name(fname, names, f"field of params.{section}")
+            default = getattr(obj, fname)
+            if isinstance(default, tuple):
+                raise ValueError(f"params.{section}.{fname} is a tuple; it cannot be overridden here")
+            kind = "int" if isinstance(default, int) else "float"
+            kw[fname] = parse_number(f"params.{section}.{fname}", value, kind)
+        params = replace(params, **{section: with_updates(obj, **kw)})
+    return params

@@ -8,7 +8,7 @@ the same checks:
   (SPEC §2.2–2.3). Compare it with a closed form (e.g. Frýba's moving-force solution,
   ``tests/test_beam.py``) or with an engine's beam.
 - :func:`reference_states` — the full state history of one instance from the reference
-  RHS (``pantotaichi.reference.solver``), optionally with the work of the non-potential
+  RHS (``pantotaichi.engines.reference``), optionally with the work of the non-potential
   balance-linkage reaction integrated alongside.
 - :func:`mechanical_energy` and :func:`balance_linkage_power` — the energy of the coupled
   conservative system (damping and friction off) and the power of the +M_r term on φ3.
@@ -21,7 +21,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import beam, dynamics, multibody
+from .model import beam, dynamics, multibody
 from .config import ReferenceConfig
 
 
@@ -80,7 +80,7 @@ def moving_load_response(mesh, support_factor, forces, speed, x0, t_end, *, t_ev
     if not sol.success:
         raise RuntimeError(f"moving_load_response: solve_ivp failed: {sol.message}")
     q, v = sol.y[:n].T, sol.y[n:].T
-    node_x = np.arange(n // 2) * mesh.element_length
+    node_x = mesh.node_x
     return MovingLoadResponse(sol.t, q[:, 0::2], node_x, q, v)
 
 
@@ -112,14 +112,14 @@ def reference_states(model, t_span, *, y0=None, t_eval=None, config: ReferenceCo
                      with_work: bool = False):
     """Integrate instance 0 of ``model`` with the reference RHS and Jacobian; full states.
 
-    Same equations and Jacobian as :func:`pantotaichi.reference.solver.simulate_reference`
+    Same equations and Jacobian as :func:`pantotaichi.engines.reference.simulate_reference`
     (it uses ``_System``), but over any ``t_span`` and from any state ``y0`` (default: the
     model's start state at rest). With ``with_work`` an extra state W(t) = ∫ M_r φ̇3 dt
     (:func:`balance_linkage_power`) is integrated alongside at the same tolerances.
 
     Returns (t (n_t,), ys (n_t, n_state)) and, with ``with_work``, W (n_t,) [J].
     """
-    from .reference.solver import _System
+    from .engines.reference import _System
 
     if model.variant != "multibody" and with_work:
         raise ValueError("with_work needs the multibody variant")

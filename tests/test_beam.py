@@ -12,7 +12,7 @@ import pytest
 from numpy.polynomial import polynomial as npoly
 from scipy.linalg import cho_solve_banded, cholesky_banded, eigh
 
-from pantotaichi import beam, contact, line
+from pantotaichi.model import beam, contact, line
 from pantotaichi.params import G, LineParams
 from pantotaichi.verification import moving_load_response
 

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pantotaichi import dynamics, multibody as mbm
+from pantotaichi.model import dynamics, multibody as mbm
 from pantotaichi.config import ReferenceConfig
 from pantotaichi.model import InstanceSpec, Timeline, build_model
 from pantotaichi.params import Parameters

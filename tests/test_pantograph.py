@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pantotaichi import beam, dynamics, multibody as mbm
+from pantotaichi.model import beam, dynamics, multibody as mbm
 from pantotaichi.config import EngineConfig, ReferenceConfig
 from pantotaichi.engines import simulate
 from pantotaichi.model import InstanceSpec, Timeline, build_model

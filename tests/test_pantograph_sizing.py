@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from pantotaichi import InstanceSpec, Parameters, build_model
-from pantotaichi import multibody as mbm
+from pantotaichi.model import multibody as mbm
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +24,7 @@ def test_pivot_moves_nearly_vertically(mb):
 def test_uplift_moment_gives_static_uplift():
     """(b) the solved T0 gives the static total contact force (110 N) at the working height."""
     m = build_model([InstanceSpec(), InstanceSpec(lk=0.1054), InstanceSpec(F0=52.0)])
-    from pantotaichi import dynamics
+    from pantotaichi.model import dynamics
     z = np.zeros_like(m.q_static)
     c = dynamics.contacts(m, m.q_static, z, m.qc_static, np.zeros_like(m.qc_static), 0.0)
     np.testing.assert_allclose(c["F"].sum(axis=1), 110.0, rtol=1e-9)

@@ -6,7 +6,7 @@ import pytest
 
 from pantotaichi.config import ReferenceConfig
 from pantotaichi.model import InstanceSpec, Timeline, build_model
-from pantotaichi.reference.solver import simulate_reference
+from pantotaichi.engines.reference import simulate_reference
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +52,7 @@ def test_reference_jacobian_matches_finite_differences():
     # 1e-7–1e-6 relative; the central ones by O(h²). Tolerance 1e-5 of each block's
     # largest entry. A wrong Jacobian does not change results, but it costs Newton
     # iterations and step rejections, i.e. the wall time item 5 of issue 2 asks for.
-    from pantotaichi.reference.solver import _System
+    from pantotaichi.engines.reference import _System
     from pantotaichi.verification import initial_state
 
     model = build_model([InstanceSpec()], timeline=Timeline(t_end=3.2, window_start=3.1))

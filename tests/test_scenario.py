@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pantotaichi import scenario
+from pantotaichi.model import scenario
 from pantotaichi.model import InstanceSpec, build_model
 from pantotaichi.params import FrictionParams, SupportDeviationParams
 

@@ -32,12 +32,12 @@ def test_reproduce_quick_writes_report_and_summary(tmp_path, monkeypatch):
     assert sorted(data["sensitivity_ranking"]["eta_phi"]) == ["cb", "kb", "l0", "lk"]
     for case in ("baseline", "adverse"):
         assert set(data["table2"][case]) == {"max", "min", "mean", "std"}
-    # the search never ends above its start: J(r*) ≤ J(0) = 1
-    assert data["table5"]["after"]["eta_phi"] > 0
     report = (out / "report.md").read_text()
     assert "Table 2" in report and "Table 8" in report and "263.92" in report   # paper value beside ours
     assert len(list(out.glob("fig*.png"))) == 16
-    assert json.loads((out / "summary.json").read_text())["optimisation"]["J"] <= 1.0 + 1e-12
+    # the search never ends above its start: J(r*) ≤ J(0) = 1
+    opt = json.loads((out / "summary.json").read_text())["optimisation"]
+    assert opt["J0"] == 1.0 and opt["J"] <= opt["J0"]
 
 
 def test_study_sensitivity_cli_one_launch():

@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 
 from pantotaichi import engines
-from pantotaichi.sweep import (KMH, load_sweep_file, make_plan, parse_axis, validate_change_ratio)
-from pantotaichi.sweep_run import chunks, run_sweep
+from pantotaichi.ensemble import chunks
+from pantotaichi.params import KMH
+from pantotaichi.studies.search import validate_change_ratio
+from pantotaichi.sweep import load_sweep_file, make_plan, parse_axis, run_sweep
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "sweeps"
 SHORT = {"engine": "numpy", "dt": 2e-4, "t_end": 3.05}   # 250 steps per instance
@@ -94,7 +96,7 @@ def test_validate_change_ratio(r, ok):
 
 def test_chunks_cover_the_sweep_in_order():
     plan = make_plan(["kb=3000:4000:5"], settings=dict(SHORT, chunk_size=2))
-    got = [(first, [s.kb for s in block]) for first, block in chunks(plan)]
+    got = [(first, [s.kb for s in block]) for first, block in chunks(plan.iter_specs(), plan.settings.chunk_size)]
     assert [g[0] for g in got] == [0, 2, 4]
     assert [len(g[1]) for g in got] == [2, 2, 1]
     assert sum((g[1] for g in got), []) == pytest.approx(list(np.linspace(3000, 4000, 5)))
@@ -102,7 +104,7 @@ def test_chunks_cover_the_sweep_in_order():
 
 def test_chunked_run_equals_one_chunk():
     """An instance's indices must not depend on the chunk it ran in: every chunk builds the
-    line of the whole sweep (chunk_parameters). 300 km/h over 0.1 s needs one more span
+    line of the whole sweep (pantotaichi.ensemble). 300 km/h over 0.1 s needs one more span
     than 60 km/h, so without that padding the 60 km/h instance alone gets a shorter line
     and its η_σ moves by ~1 % (measured); with it they agree to round-off."""
     axes = ["speed=300,60"]

@@ -90,15 +90,15 @@ def test_mcap_archive_holds_every_chunk(tmp_path):
 
 
 def test_error_in_a_later_chunk_removes_partial_files(tmp_path, monkeypatch):
-    import pantotaichi.sweep_run as sweep_run
+    import pantotaichi.engines.stability as stability
     calls = []
 
-    def unstable_second_chunk(model, dt):
+    def unstable_second_chunk(model, dt, instances=None):
         calls.append(1)
         if len(calls) == 2:
             raise ValueError(f"dt = {dt:g} s is above the stability limit (test)")
 
-    monkeypatch.setattr(sweep_run, "check_stability", unstable_second_chunk)
+    monkeypatch.setattr(stability, "check_time_step", unstable_second_chunk)
     out = tmp_path / "out"
     out.mkdir()
     result = CliRunner().invoke(app, ["sweep", "--set", "kb=3000:4000:3", *SHORT, "--chunk-size", "1",

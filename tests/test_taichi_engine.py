@@ -3,9 +3,10 @@ order, independence of instances, isolation of a diverging instance, start modes
 import numpy as np
 import pytest
 
-from pantotaichi import dynamics
+from pantotaichi.model import dynamics
 from pantotaichi.config import EngineConfig, ReferenceConfig
 from pantotaichi.engines import simulate
+from pantotaichi.engines.stability import UnstableTimeStep
 from pantotaichi.engines.taichi_engine import (_constants, _kernels, _ndarray, design_matrix,
                                                init_backend, run_vector)
 from pantotaichi.model import InstanceSpec, Timeline, build_model
@@ -49,7 +50,7 @@ def test_parity_with_numpy_rhs(variant):
     acc = dynamics.pantograph_accelerations(model, qp, vp, c["F"], c["fric"], t)
     load = dynamics.beam_contact_load(model, c)
     acc_t, f_t, load_t = _taichi_rhs(model, t, qp, vp, qc, vc)
-    assert np.all(c["F"] > 0) or variant == "lumped" or n > 0
+    assert np.all(c["F"] > 0)          # every contact closed: the contact law is exercised
     # round-off: a few ulps of the largest terms (forces ~1e2 N, accelerations ~1e3 m/s²)
     np.testing.assert_allclose(f_t, c["F"], rtol=1e-11, atol=1e-9)
     np.testing.assert_allclose(load_t, load, rtol=1e-11, atol=1e-9)
@@ -97,7 +98,10 @@ def test_diverging_instance_is_isolated(pair):
     the others give the same results as without it."""
     specs = [InstanceSpec(speed=V120), InstanceSpec(speed=V120, kb=5e8), InstanceSpec(speed=V120, scenario="adverse")]
     model = build_model(specs, elements_per_span=2, timeline=SHORT)
-    res = simulate(model, "taichi", EngineConfig(dt=2e-4))
+    with pytest.raises(UnstableTimeStep, match="above the stability limit"):   # simulate refuses it ...
+        simulate(model, "taichi", EngineConfig(dt=2e-4))
+    # ... unless told not to check: then the run-time divergence flag isolates the instance
+    res = simulate(model, "taichi", EngineConfig(dt=2e-4, check_stability=False))
     assert [r.status for r in res] == ["ok", "diverged", "ok"]
     assert "diverged at t" in res[1].meta["divergence"]
     assert np.isnan(res[1].indices["eta_sigma"])

@@ -3,6 +3,8 @@
 ``reference``: scipy solve_ivp (stiff, tight tolerances; the truth);
 ``numpy``: the semi-implicit scheme vectorised over the ensemble with numpy;
 ``taichi``: the same scheme in Taichi kernels, one instance per thread.
+
+The scheme (docs/scheme.md) owns its stability limit (:mod:`.stability`).
 """
 from __future__ import annotations
 
@@ -16,18 +18,30 @@ def simulate(model, engine: str = "taichi", config=None, *, extended: bool = Fal
     ``progress(done, total)`` and ``on_chunk(chunk)`` (live data, see
     :class:`~pantotaichi.engines.common.ChunkEmitter`) are called per chunk of steps by the
     ensemble engines; the reference path calls ``on_chunk`` once with the whole run.
+
+    The ensemble engines refuse a time step that does not divide the output interval or
+    exceeds the scheme's stability limit (:class:`~pantotaichi.engines.stability.UnstableTimeStep`,
+    checked on the ensemble's extreme instances) before anything runs.
     """
+    if engine not in ENGINES:
+        raise ValueError(f"unknown engine {engine!r}; choose from {ENGINES}")
     if engine == "reference":
-        from ..reference.solver import simulate_reference
+        from .reference import simulate_reference
         results = simulate_reference(model, config, extended=extended)
         if on_chunk is not None:
             from .common import chunk_from_results
             on_chunk(chunk_from_results(results))
         return results
+    from ..config import EngineConfig
+    from .common import step_plan
+    config = config or EngineConfig()
+    config.validate()
+    step_plan(model.timeline, config.dt)
+    if config.check_stability:
+        from .stability import check_time_step
+        check_time_step(model, config.dt)
     if engine == "numpy":
         from .numpy_engine import simulate_numpy
         return simulate_numpy(model, config, extended=extended, progress=progress, on_chunk=on_chunk)
-    if engine == "taichi":
-        from .taichi_engine import simulate_taichi
-        return simulate_taichi(model, config, extended=extended, progress=progress, on_chunk=on_chunk)
-    raise ValueError(f"unknown engine {engine!r}; choose from {ENGINES}")
+    from .taichi_engine import simulate_taichi
+    return simulate_taichi(model, config, extended=extended, progress=progress, on_chunk=on_chunk)

@@ -46,7 +46,7 @@ def build_results(model, plan: StepPlan, rec: dict, snaps: np.ndarray, snap_ever
     sweep's memory is bounded by one chunk.
     """
     t = model.timeline.sample_times()
-    node_x = np.arange(model.line.n_dof // 2) * model.line.element_length
+    node_x = model.line.node_x
     snap_t = t[::snap_every] if snap_every > 0 else np.empty(0)
     out = []
     for i in range(model.n_instances):

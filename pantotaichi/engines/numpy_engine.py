@@ -2,7 +2,7 @@
 
 The baseline a user would write by hand: the whole ensemble advances together, one time
 step per Python iteration, banded beam solves with scipy. Same scheme, same model
-arrays and same RHS functions (``pantotaichi.dynamics``) as the reference path.
+arrays and same RHS functions (``pantotaichi.model.dynamics``) as the reference path.
 
 Scheme (IMEX Heun / trapezoidal, order 2), per step of size h from t_n:
   stage 1: explicit forces at (y_n, t_n): contact F¹, pantograph q̈_p¹, beam load Q¹
@@ -20,7 +20,7 @@ import time
 import numpy as np
 from scipy.linalg import cho_solve_banded, cholesky_banded
 
-from .. import beam, dynamics
+from ..model import beam, dynamics
 from ..config import EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
 

@@ -15,7 +15,7 @@ import time
 import numpy as np
 from scipy.linalg import cholesky_banded
 
-from .. import dynamics
+from ..model import dynamics
 from ..config import EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 import dataclasses
 import datetime as _dt
 import json
-import math
 import os
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -31,6 +30,7 @@ import numpy as np
 from mcap.writer import CompressionType, Writer
 
 from . import cdr
+from .jsondata import jsonable
 from .paths import check_writable, partial_path
 
 FORMAT_VERSION = "1"
@@ -55,21 +55,6 @@ def package_version() -> str:
 def topic(key: int, kind: str) -> str:
     """Channel topic of one instance, e.g. ``/instance_0003/contact``."""
     return f"/instance_{key:04d}/{kind}"
-
-
-def jsonable(obj):
-    """Plain JSON data: numpy scalars/arrays to Python, NaN/inf to null (strict JSON for Foxglove)."""
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        obj = dataclasses.asdict(obj)
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
 
 
 def _dumps(obj) -> str:
@@ -174,7 +159,7 @@ class ArchiveWriter:
         self._mcap.add_metadata("instance", {k: _dumps(v) for k, v in data.items()})
 
     def add_model_instances(self, model, keys) -> None:
-        node_x = np.arange(model.line.n_dof // 2) * model.line.element_length
+        node_x = model.line.node_x
         for i, key in enumerate(keys):
             self.add_instance(int(key), model.specs[i].as_dict(), node_x, model.n_contacts)
 
@@ -281,7 +266,7 @@ def write_results(path, model, results, *, engine=None, config=None, keys=None,
     """Archive finished results of ``model`` (instance i → ``keys[i]``) in one MCAP file."""
     engine = engine or (results[0].meta.get("engine", "unknown") if results else "unknown")
     keys = list(range(len(results))) if keys is None else keys
-    node_x = np.arange(model.line.n_dof // 2) * model.line.element_length
+    node_x = model.line.node_x
     with ArchiveWriter.for_model(path, model, engine, config, deflection_every=deflection_every,
                                  layout=layout) as w:
         for key, r in zip(keys, results):
@@ -302,7 +287,7 @@ def simulate_archived(model, path, *, engine: str = "taichi", config=None, batch
     ``engine_progress(done_steps, total_steps)`` and ``on_chunk(chunk)`` go to ``simulate``
     (the chunk's instance i is the batch's i-th instance, which is key i without batches).
     """
-    from ..engines import simulate
+    from ..ensemble import EnsembleSetup, iter_ensemble, subset_chunks
     from .replay import read_archive
     path = check_writable(path)
     previous = {}
@@ -318,11 +303,11 @@ def simulate_archived(model, path, *, engine: str = "taichi", config=None, batch
                                  layout=layout) as w:
         for key, r in previous.items():
             w.write_result(key, r, decimate=False)   # already decimated when first written
-        for start in range(0, len(todo), size):
-            keys = todo[start:start + size]
-            sub = model.subset(keys)
-            batch = simulate(sub, engine=engine, config=config, extended=extended, progress=engine_progress,
-                             on_chunk=w.chunk_sink(sub, keys, then=on_chunk))
+        setup = EnsembleSetup(engine=engine, config=config)
+        tick = (lambda keys, done, total: engine_progress(done, total)) if engine_progress is not None else None
+        for keys, _, batch in iter_ensemble(setup, subset_chunks(model, todo, size), progress=tick,
+                                            live=lambda keys, sub: w.chunk_sink(sub, keys, then=on_chunk),
+                                            extended=extended):
             for key, r in zip(keys, batch):
                 r.meta.update(instance=key, key=key)
                 w.mark_done(key, r)

@@ -57,7 +57,7 @@ def deflection_bounds(model) -> tuple:
     The margin of ±5 mm around the static sag holds the dynamic uplift seen in the runs of
     SPEC §5 (a few mm for a rigid line); y is negated like the logged data.
     """
-    length = (model.line.n_dof // 2 - 1) * model.line.element_length
+    length = model.line.length
     static = -model.qc_start[:, 0::2] * MM
     return (0.0, float(length)), (float(static.min()) - 5.0, float(static.max()) + 5.0)
 
@@ -112,7 +112,7 @@ class RerunLogger:
                                            cors_allow_origin=["http://127.0.0.1:*"])
         else:
             self.rec.spawn(default_blueprint=blueprint)
-        self.node_x = np.arange(model.line.n_dof // 2) * model.line.element_length
+        self.node_x = model.line.node_x
         self._log_static()
 
     def _log_static(self) -> None:

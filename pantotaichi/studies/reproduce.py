@@ -9,10 +9,10 @@ summary and, with ``out_dir``, writes ``report.md``, ``summary.json`` and the PN
 from __future__ import annotations
 
 import json
-import math
 import time
 from pathlib import Path
 
+from ..io.jsondata import jsonable
 from . import figures_histories as fh, figures_studies as fs
 from .objective import Penalty, Weights
 from .optimisation import run_optimisation
@@ -131,18 +131,6 @@ def reproduce(cfg: StudyConfig, out_dir=None, figures: bool = True, log=None) ->
         summary["wall_s"] = time.perf_counter() - t0
         write_report(summary, figs, out / "report.md")
         with open(out / "summary.json", "w", encoding="utf-8") as fh_:
-            json.dump(_jsonable(summary), fh_, indent=2)
+            json.dump(jsonable(summary), fh_, indent=2)
         summary["report"] = str(out / "report.md")
     return summary
-
-
-def _jsonable(obj):
-    if isinstance(obj, float):
-        return None if not math.isfinite(obj) else obj
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if hasattr(obj, "item"):
-        return _jsonable(obj.item())
-    return obj

@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 
+from ..params import KMH
 from .objective import INDEX_KEYS, WEIGHT_SETS, Penalty, Weights, evaluate, improvement_pct
 from .runner import DESIGN_VARS, StudyConfig, baseline_design, design_from_r, indices_of, run_specs, spec
 from .sensitivity import change_pct
@@ -104,8 +105,8 @@ def run_cross_condition(cfg: StudyConfig, r_opt, conditions=CONDITIONS, progress
     opt = design_from_r(r_opt, cfg.params)
     specs = []
     for scen, kmh in conditions.values():
-        specs.append(spec(cfg, scenario=scen, speed=kmh / 3.6))
-        specs.append(spec(cfg, opt, scenario=scen, speed=kmh / 3.6))
+        specs.append(spec(cfg, scenario=scen, speed=kmh * KMH))
+        specs.append(spec(cfg, opt, scenario=scen, speed=kmh * KMH))
     ind = indices_of(run_specs(cfg, specs, progress))
     out = {}
     for i, name in enumerate(conditions):

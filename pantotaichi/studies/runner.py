@@ -1,26 +1,23 @@
 """What every study shares: its settings and the one way it launches an ensemble.
 
-Studies only talk to :func:`pantotaichi.engines.simulate` (STYLE: "Studies use the
-engine interface only"). A study turns its cases into a list of
-:class:`~pantotaichi.model.InstanceSpec`, :func:`run_specs` builds one model and makes one
-``simulate`` call per ``batch_size`` instances (the mesh is shared), and the study reads
+Studies only talk to the engine interface (STYLE: "Studies use the engine interface
+only"), through the one ensemble runner (:mod:`pantotaichi.ensemble`): a study turns its
+cases into a list of :class:`~pantotaichi.model.InstanceSpec`, :func:`run_specs` runs them
+in launches of at most ``batch_size`` instances on one line, and the study reads
 ``Result.indices`` back.
 """
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..config import EngineConfig
-from ..engines import simulate
-from ..model import InstanceSpec, Timeline, build_model
-from ..params import Parameters
+from ..ensemble import EnsembleSetup, run_ensemble
+from ..model import DESIGN_FIELDS, InstanceSpec, Timeline
+from ..params import KMH, Parameters
 
 DESIGN_VARS = ("l0", "lk", "kb", "cb")        # the optimisation vector x (paper eq 28)
-_PARAM_FIELDS = {"l0": "half_spacing", "lk": "spring_box_length", "kb": "spring_box_stiffness",
-                 "cb": "spring_box_damping", "F0": "spring_box_preload"}
 QUICK_TIMELINE = Timeline(t_end=3.6, window_start=3.2)
 
 
@@ -39,7 +36,7 @@ class StudyConfig:
     params: Parameters = field(default_factory=Parameters)
     elements_per_span: int = 4
     variant: str = "multibody"
-    speed: float = 120.0 / 3.6          # [m/s]
+    speed: float = 120.0 * KMH          # [m/s]
     scenario: str = "adverse"
     friction_seed: int = 2026
     height_seed: int = 2026
@@ -53,7 +50,7 @@ class StudyConfig:
         tl = self.timeline
         return {"engine": self.engine, "dt": self.engine_config.dt, "precision": self.engine_config.precision,
                 "t_end": tl.t_end, "t_run": tl.t_run, "window_start": tl.window_start, "start": tl.start,
-                "elements_per_span": self.elements_per_span, "speed_kmh": self.speed * 3.6,
+                "elements_per_span": self.elements_per_span, "speed_kmh": self.speed / KMH,
                 "scenario": self.scenario, "friction_seed": self.friction_seed, "height_seed": self.height_seed}
 
 
@@ -66,7 +63,7 @@ def quick_config(engine: str = "taichi", **kw) -> StudyConfig:
 def baseline_design(params: Parameters | None = None) -> dict:
     """x0: l0 [m], lk [m], kb [N/m], cb [N s/m], F0 [N] from ``Parameters().pantograph``."""
     p = (params or Parameters()).pantograph
-    return {k: float(getattr(p, f)) for k, f in _PARAM_FIELDS.items()}
+    return {k: float(getattr(p, f)) for k, f in DESIGN_FIELDS.items()}
 
 
 def design_from_r(r, params: Parameters | None = None) -> dict:
@@ -90,26 +87,12 @@ def run_specs(cfg: StudyConfig, specs: list, progress=None) -> list:
     A diverged instance comes back with status "diverged" and NaN indices; callers treat
     it as infeasible rather than failing the study.
     """
-    out = []
-    for lo in range(0, len(specs), cfg.batch_size):
-        model = build_model(specs[lo:lo + cfg.batch_size], params=cfg.params, variant=cfg.variant,
-                            elements_per_span=cfg.elements_per_span, timeline=cfg.timeline)
-        out.extend(simulate(model, engine=cfg.engine, config=cfg.engine_config, progress=progress))
-    return out
+    setup = EnsembleSetup(cfg.params, cfg.variant, cfg.elements_per_span, cfg.timeline, cfg.engine,
+                          cfg.engine_config, cfg.batch_size)
+    tick = (lambda keys, done, total: progress(done, total)) if progress is not None else None
+    return run_ensemble(setup, specs, progress=tick)
 
 
 def indices_of(results: list) -> list:
     """Scalar indices of each result (lists dropped), NaN for diverged instances."""
     return [{k: float(v) for k, v in r.indices.items() if np.isscalar(v)} for r in results]
-
-
-class Timer:
-    """Wall-clock of a study step [s] (``with Timer() as t: ...; t.s``)."""
-
-    def __enter__(self):
-        self._t0 = time.perf_counter()
-        return self
-
-    def __exit__(self, *exc):
-        self.s = time.perf_counter() - self._t0
-        return False

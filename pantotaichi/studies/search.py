@@ -23,9 +23,22 @@ import numpy as np
 
 STEPS = (0.15, 0.10, 0.05, 0.025)
 BOUND = 0.30
+"""The paper's bound on every design change ratio r (±30 %), beyond which the spring-box
+model is outside its validated range; the one home of that bound."""
 MAX_PASSES = 2
 THRESHOLD = 1e-4
 DECIMALS = 12   # r is rounded so that 0.15 + 0.15 and 0.30 are the same point
+
+
+def validate_change_ratio(r: float, limit: float = BOUND) -> float:
+    """Check a design change ratio r (a fraction: 0.1 = +10 %) lies within ±``limit``."""
+    try:
+        r = float(r)
+    except (TypeError, ValueError):
+        raise ValueError(f"change ratio r must be a number, got {r!r}") from None
+    if not math.isfinite(r) or abs(r) > limit + 1e-12:
+        raise ValueError(f"change ratio r = {r:g} is outside ±{limit * 100:g} % (±{limit:g})")
+    return r
 
 
 @dataclass

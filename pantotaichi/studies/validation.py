@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from ..engines import simulate
 from ..model import InstanceSpec, Timeline, build_model
+from ..params import KMH
 from .paper_data import TABLE1
 
 STATS = ("min", "max", "mean", "std")
@@ -21,7 +22,7 @@ def validation_table(indices: dict) -> dict:
 def run_validation(engine: str = "reference", config=None, params=None, start: str = "raise",
                    elements_per_span: int = 4):
     """Run the 80 km/h baseline with the paper's protocol; returns (table, result)."""
-    model = build_model([InstanceSpec(speed=80.0 / 3.6, scenario="baseline")], params=params,
+    model = build_model([InstanceSpec(speed=80.0 * KMH, scenario="baseline")], params=params,
                         elements_per_span=elements_per_span, timeline=Timeline(start=start))
     result = simulate(model, engine, config)[0]
     if result.status != "ok":

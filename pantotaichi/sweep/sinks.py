@@ -13,8 +13,9 @@ import math
 import os
 import tempfile
 
-from .io.paths import check_writable
-from .sweep import KMH
+from ..io.jsondata import jsonable
+from ..io.paths import check_writable
+from ..params import KMH
 
 SPEC_COLUMNS = ("speed_kmh", "scenario", "friction_seed", "height_seed", "l0", "lk", "kb", "cb",
                 "F0", "support_factor", "static_uplift")
@@ -38,19 +39,6 @@ def result_row(instance: int, spec, result) -> dict:
     row["poor_contact_risk"] = list(result.indices.get("poor_contact_risk", []))
     return row
 
-
-
-def json_safe(obj):
-    """NaN/inf → None and numpy scalars → Python, recursively (strict JSON)."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [json_safe(v) for v in obj]
-    if hasattr(obj, "item"):
-        return json_safe(obj.item())
-    return obj
 
 
 class AtomicFile:
@@ -105,16 +93,16 @@ class JsonSink:
         self.file = AtomicFile(path) if path is not None else None
         self.fh = self.file.fh if self.file is not None else stream
         self.first = True
-        self.fh.write('{"sweep": ' + json.dumps(json_safe(sweep)) + ', "instances": [\n')
+        self.fh.write('{"sweep": ' + json.dumps(jsonable(sweep)) + ', "instances": [\n')
 
     def write(self, rows: list) -> None:
         for row in rows:
-            self.fh.write(("" if self.first else ",\n") + json.dumps(json_safe(row)))
+            self.fh.write(("" if self.first else ",\n") + json.dumps(jsonable(row)))
             self.first = False
         self.fh.flush()
 
     def finish(self, summary: dict) -> None:
-        self.fh.write('\n], "summary": ' + json.dumps(json_safe(summary)) + "}\n")
+        self.fh.write('\n], "summary": ' + json.dumps(jsonable(summary)) + "}\n")
         if self.file is not None:
             self.file.commit()
         else:
@@ -154,13 +142,13 @@ class Sinks:
 
 class ArchiveSink:
     """MCAP archive of the sweep (:mod:`pantotaichi.io.mcap_io`): the engine's histories
-    stream in through ``writer.chunk_sink`` (see ``sweep_run.run_chunk``) and every
+    stream in through ``writer.chunk_sink`` (see :func:`pantotaichi.sweep.run.run_sweep`) and every
     instance's indices sit in its done mark, so rows need not be written here. The
     header records the sweep's axes; each instance's metadata its spec and key (its
     index in the sweep)."""
 
     def __init__(self, path, plan):
-        from .io.mcap_io import ArchiveWriter
+        from ..io.mcap_io import ArchiveWriter
         s = plan.settings
         config = s.engine_config(archived=True) if s.engine != "reference" else None
         self.writer = ArchiveWriter(path, params=plan.params, variant=s.variant, timeline=s.timeline(),

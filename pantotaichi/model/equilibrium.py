@@ -16,7 +16,7 @@ import numpy as np
 from scipy.linalg import cho_solve_banded, cholesky_banded
 
 from . import lumped, multibody as mbm
-from .params import G as GRAVITY
+from ..params import G as GRAVITY
 
 _MAX_NEWTON = 30
 

@@ -15,7 +15,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .. import beam, dynamics
+from ..model import beam, dynamics
 from ..config import ReferenceConfig
 from ..result import Result, diverged_result
 
@@ -127,7 +127,7 @@ def _result_from_states(model, t, ys, snapshot_every, meta, extended):
             for i, ti in enumerate(t)]
     cat = {key: np.concatenate([o[key] for o in outs]) for key in outs[0]}
     snap = slice(0, None, max(int(snapshot_every), 1))
-    node_x = np.arange(b // 2) * model.line.element_length
+    node_x = model.line.node_x
     res = Result(t, cat["strip_force"], cat["pitch"], cat["strip_height"], cat["contact_position"],
                  cat["friction"], t[snap], qc[snap, 0::2], node_x, meta=meta)
     res.compute_indices(model.timeline.window_start, model.timeline.sample_rate, extended)

@@ -11,7 +11,7 @@ import numpy as np
 from scipy.linalg import cho_solve_banded, cholesky_banded
 
 from . import beam
-from .params import G, LineParams
+from ..params import G, LineParams
 
 
 @dataclass(frozen=True)
@@ -32,6 +32,11 @@ class LineMesh:
     def length(self) -> float:
         """Line length [m]."""
         return self.n_elements * self.element_length
+
+    @property
+    def node_x(self) -> np.ndarray:
+        """Node positions along the line [m], (n_nodes,)."""
+        return np.arange(self.n_dof // 2) * self.element_length
 
     @property
     def n_supports(self) -> int:

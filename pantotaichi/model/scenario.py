@@ -12,11 +12,9 @@ deviation ℓ/√2, then normalised by its maximum absolute value over the sampl
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from .params import FrictionParams, SupportDeviationParams
+from ..params import FrictionParams, SupportDeviationParams
 
 FRICTION_STREAM = 1
 HEIGHT_STREAM = 2
@@ -107,16 +105,6 @@ def mu_at(samples: np.ndarray, spacing: float, s: np.ndarray) -> np.ndarray:
     lo = np.take_along_axis(samples, i, axis=-1)
     hi = np.take_along_axis(samples, i + 1, axis=-1)
     return (1 - w) * lo + w * hi
-
-
-@dataclass(frozen=True)
-class ScenarioArrays:
-    """Per-instance scenario data for an ensemble."""
-
-    mu: np.ndarray               # (N, n_mu) friction samples [-]
-    mu_spacing: float            # [m]
-    support_factor: np.ndarray   # (N,) α_s
-    support_heights: np.ndarray  # (N, n_supports) Δh [m]
 
 
 def slope_at(samples: np.ndarray, spacing: float, s: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import LumpedPantographParams
+from ..params import LumpedPantographParams
 
 N_COORDS = 3
 BASE_HEIGHT = 0.5      # lower-frame equilibrium height [m] (any value: only differences act)

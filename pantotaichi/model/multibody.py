@@ -6,8 +6,8 @@ panhead frame (4), then the heights of the rear (1) and front (2) strip contact 
 Heights are measured from the ground pivot A of the lower arm.
 
 This file is the numpy twin of the Taichi kernel functions in
-``pantotaichi/engines/taichi_kernels.py``; ``tests/test_parity.py`` checks that both give
-the same accelerations at random states.
+``pantotaichi/engines/taichi_kernels.py``; ``tests/test_taichi_engine.py::test_parity_with_numpy_rhs``
+checks that both give the same accelerations at random states.
 """
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import G, PantographParams
+from ..params import G, PantographParams
 
 N_COORDS = 14
 N_BODY_COORDS = 12

@@ -1,0 +1,107 @@
+"""What one instance is and how a run proceeds: :class:`InstanceSpec` and :class:`Timeline`.
+
+An ensemble is a list of InstanceSpec (speed, design, scenario, seeds) sharing one
+Timeline (the run protocol, SPEC §2.4); :func:`pantotaichi.model.build.build_model`
+turns them into the constant arrays of a :class:`~pantotaichi.model.build.Model`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+from typing import Optional
+
+import numpy as np
+
+from . import scenario
+from ..params import KMH, Parameters
+
+VARIANTS = ("multibody", "lumped")
+DESIGN_FIELDS = {"l0": "half_spacing", "lk": "spring_box_length", "kb": "spring_box_stiffness",
+                 "cb": "spring_box_damping", "F0": "spring_box_preload"}
+"""Per-instance design name (paper symbol) → field of :class:`~pantotaichi.params.PantographParams`."""
+
+
+@dataclass(frozen=True)
+class InstanceSpec:
+    """One instance of an ensemble. ``None`` design values take the parameter defaults."""
+
+    speed: float = 120.0 * KMH     # running speed v [m/s]
+    scenario: str = "baseline"      # "baseline" | "adverse" (SPEC §3)
+    friction_seed: int = 2026
+    height_seed: int = 2026
+    l0: Optional[float] = None      # strip half-spacing [m]
+    lk: Optional[float] = None      # nominal spring-box length [m]
+    kb: Optional[float] = None      # spring-box stiffness [N/m]
+    cb: Optional[float] = None      # spring-box damping [N s/m]
+    F0: Optional[float] = None      # spring-box preload F0s [N]
+    support_factor: Optional[float] = None   # α_s; None = scenario's value
+    static_uplift: Optional[float] = None    # static total contact force [N]
+
+    def resolved(self, params: Parameters) -> "InstanceSpec":
+        """Copy with every ``None`` replaced by its default, after validation."""
+        p = params.pantograph
+        kw = {k: getattr(self, k) if getattr(self, k) is not None else getattr(p, f)
+              for k, f in DESIGN_FIELDS.items()}
+        if self.support_factor is None:
+            kw["support_factor"] = scenario.support_factor(self.scenario, params.support)
+        if self.static_uplift is None:
+            kw["static_uplift"] = p.static_uplift
+        out = replace(self, **kw)
+        out.validate()
+        return out
+
+    def validate(self) -> None:
+        """One-line ``ValueError`` for impossible values."""
+        if self.scenario not in scenario.SCENARIOS:
+            raise ValueError(f"unknown scenario {self.scenario!r}; choose from {scenario.SCENARIOS}")
+        if not self.speed > 0:
+            raise ValueError(f"speed must be > 0 m/s, got {self.speed}")
+        for k in ("l0", "lk", "kb", "static_uplift", "support_factor"):
+            v = getattr(self, k)
+            if v is not None and not v > 0:
+                raise ValueError(f"{k} must be > 0, got {v}")
+        for k in ("cb", "F0"):
+            v = getattr(self, k)
+            if v is not None and v < 0:
+                raise ValueError(f"{k} must be ≥ 0, got {v}")
+
+    def as_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class Timeline:
+    """Run protocol shared by all engines (SPEC §2.4)."""
+
+    t_end: float = 5.0          # [s]
+    t_run: float = 3.0          # t_r: start of running [s]
+    window_start: float = 3.2   # start of the statistics window [s]
+    sample_rate: float = 1000.0  # resampling rate of the outputs [Hz]
+    start: str = "static"       # "static" (equilibrium at t_r) | "raise" (simulate 0..t_r)
+    raise_time: float = 1.0     # uplift ramp duration in the raise phase [s]
+    touch_force: float = 20.0   # total contact force when the raise phase starts [N]
+
+    def validate(self) -> None:
+        if self.start not in ("static", "raise"):
+            raise ValueError(f"start must be 'static' or 'raise', got {self.start!r}")
+        if not (0 <= self.t_run < self.t_end and self.t_run <= self.window_start < self.t_end):
+            raise ValueError("need 0 ≤ t_run ≤ window_start < t_end")
+        if self.start == "raise" and not (0 < self.raise_time <= self.t_run):
+            raise ValueError("raise_time must be in (0, t_run]")
+        if self.sample_rate <= 0:
+            raise ValueError("sample_rate must be > 0")
+
+    @property
+    def t_start(self) -> float:
+        return 0.0 if self.start == "raise" else self.t_run
+
+    def sample_times(self) -> np.ndarray:
+        """Output times from the start of the simulation to t_end [s]."""
+        n = int(round((self.t_end - self.t_start) * self.sample_rate))
+        return self.t_start + np.arange(n + 1) / self.sample_rate
+
+    def uplift_ramp(self, t: float) -> float:
+        """Share of the working uplift applied at time t (smoothstep during the raise)."""
+        if self.start != "raise" or t >= self.raise_time:
+            return 1.0
+        x = max(t, 0.0) / self.raise_time
+        return x * x * (3.0 - 2.0 * x)

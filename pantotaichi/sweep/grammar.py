@@ -1,0 +1,113 @@
+"""The axis grammar of a sweep (docs/cli.md): ``NAME=a:b:n`` grids and ``NAME=v1,v2`` lists.
+
+A sweep is the cartesian product of one or more *axes*, each a list of values of one
+per-instance parameter of :class:`~pantotaichi.model.InstanceSpec`:
+
+* ``NAME=a:b:n`` — a grid of ``n`` points from ``a`` to ``b`` inclusive (``numpy.linspace``);
+* ``NAME=v1,v2,...`` — a list (a single value is a one-point list).
+
+``speed`` is given in km/h (the paper's unit) and converted to m/s here; every other
+parameter is in the SI unit of its :class:`InstanceSpec` field.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..inputs import check_name, parse_number
+from ..model import InstanceSpec
+from ..model.scenario import SCENARIOS
+from ..params import KMH
+
+# name -> (kind, unit shown to users). Kinds decide how a value is parsed.
+SWEEP_PARAMETERS = {
+    "speed": ("float", "km/h"), "l0": ("float", "m"), "lk": ("float", "m"),
+    "kb": ("float", "N/m"), "cb": ("float", "N s/m"), "F0": ("float", "N"),
+    "friction_seed": ("int", "-"), "height_seed": ("int", "-"), "scenario": ("str", "-"),
+    "support_factor": ("float", "-"), "static_uplift": ("float", "N"),
+}
+
+
+def grid(name: str, start, stop, num) -> list:
+    """``num`` points from ``start`` to ``stop`` inclusive (linspace), parsed for ``name``."""
+    kind = SWEEP_PARAMETERS[name][0]
+    if kind == "str":
+        raise ValueError(f"{name}: a grid a:b:n needs numbers; give a list instead")
+    a, b = parse_number(name, start, "float"), parse_number(name, stop, "float")
+    n = parse_number(f"{name} (number of points)", num, "int")
+    if n < 1:
+        raise ValueError(f"{name}: a grid needs at least 1 point, got {n}")
+    return [parse_number(name, v, kind) for v in np.linspace(a, b, n)]
+
+
+def parse_axis(name: str, text: str) -> list:
+    """Values of one axis from ``a:b:n`` or ``v1,v2,...`` (user units; see module doc)."""
+    check_name(name, SWEEP_PARAMETERS, "sweep parameter")
+    text = str(text).strip()
+    if not text:
+        raise ValueError(f"{name}: no values given")
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise ValueError(f"{name}: a grid is start:stop:num, got {text!r}")
+        return grid(name, *parts)
+    items = [t for t in (s.strip() for s in text.split(",")) if t]
+    if not items:
+        raise ValueError(f"{name}: no values given")
+    return [parse_number(name, t, SWEEP_PARAMETERS[name][0]) for t in items]
+
+
+def parse_assignment(text: str) -> tuple[str, str]:
+    """Split ``NAME=SPEC`` (one ``--set``) into its two parts."""
+    name, sep, spec = str(text).partition("=")
+    if not sep or not name.strip():
+        raise ValueError(f"expected NAME=VALUES, got {text!r}")
+    return name.strip(), spec.strip()
+
+
+def axis_from_toml(name: str, value) -> list:
+    """Values of one axis from a TOML entry: array, {start, stop, num}, grammar string or scalar."""
+    check_name(name, SWEEP_PARAMETERS, "sweep parameter")
+    if isinstance(value, dict):
+        keys = ("start", "stop", "num")
+        for k in value:
+            check_name(k, keys, what=f"key in the {name} grid")
+        missing = [k for k in keys if k not in value]
+        if missing:
+            raise ValueError(f"{name}: grid table needs {', '.join(keys)}; missing {', '.join(missing)}")
+        return grid(name, value["start"], value["stop"], value["num"])
+    if isinstance(value, str) and SWEEP_PARAMETERS[name][0] != "str":
+        return parse_axis(name, value)
+    values = value if isinstance(value, list) else [value]
+    if not values:
+        raise ValueError(f"{name}: empty list")
+    return [parse_number(name, v, SWEEP_PARAMETERS[name][0]) for v in values]
+
+
+def spec_kwargs(name: str, value) -> dict:
+    """InstanceSpec keyword for one axis value (km/h → m/s for speed)."""
+    return {name: value * KMH if name == "speed" else value}
+
+
+def check_axis(name: str, values: list) -> None:
+    """Reject impossible values one by one (InstanceSpec.validate is per field, so checking
+    each axis value alone covers the whole cartesian product at the cost of its sum)."""
+    for v in values:
+        if name == "scenario":
+            check_name(v, SCENARIOS, "scenario")
+        if name in ("friction_seed", "height_seed") and v < 0:
+            raise ValueError(f"{name} must be ≥ 0, got {v}")
+        try:
+            InstanceSpec(**spec_kwargs(name, v)).validate()
+        except ValueError as exc:
+            if name == "speed":
+                raise ValueError(f"speed must be > 0 km/h, got {v:g}") from None
+            raise ValueError(str(exc)) from None
+
+
+def parse_param_override(text: str) -> tuple[str, str, object]:
+    """``section.field=value`` (e.g. ``line.lead_spans=3``) → (section, field, value)."""
+    name, value = parse_assignment(text)
+    section, dot, fname = name.partition(".")
+    if not dot:
+        raise ValueError(f"a parameter override is SECTION.FIELD=VALUE, got {text!r}")
+    return section, fname, value

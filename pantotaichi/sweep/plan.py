@@ -1,0 +1,196 @@
+"""The plan of a sweep: its axes, run settings and parameters, from ``--set`` and TOML files.
+
+The first axis varies slowest, the last fastest (``itertools.product``), so instance ``i``
+of a sweep is fixed by the axes alone and a chunked or sharded run numbers instances
+identically. :func:`make_plan` merges the sources and runs every check of
+:mod:`.checks` *before* any simulation, so that a bad input fails with one line and
+nothing is written (docs/cli.md).
+"""
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Iterator
+
+from ..config import BACKENDS, PRECISIONS, EngineConfig
+from ..engines import ENGINES
+from ..inputs import check_name, parse_number, read_toml
+from ..model import VARIANTS, InstanceSpec, Timeline
+from ..params import KMH, Parameters, apply_overrides
+from .checks import check_plan
+from .grammar import (SWEEP_PARAMETERS, axis_from_toml, check_axis, parse_assignment, parse_axis,
+                      parse_param_override, spec_kwargs)
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """Solver and protocol settings of a sweep (CLI options or the TOML ``[run]`` table)."""
+
+    engine: str = "taichi"
+    backend: str = "cpu"
+    precision: str = "f64"
+    dt: float = 1e-4                 # time step [s]
+    t_end: float = 5.0               # end of the run [s]
+    window_start: float | None = None  # statistics window start [s]; None: min(3.2, mid-run)
+    start: str = "static"            # "static" | "raise" (Timeline.start)
+    elements_per_span: int = 4
+    variant: str = "multibody"
+    chunk_size: int = 256            # instances per build_model + simulate call
+
+    def timeline(self) -> Timeline:
+        """The run protocol; a default window start that fits short runs (docs/cli.md)."""
+        base = Timeline()
+        ws = self.window_start
+        if ws is None:
+            ws = min(base.window_start, 0.5 * (base.t_run + self.t_end))
+        return Timeline(t_end=self.t_end, window_start=ws, start=self.start)
+
+    def engine_config(self, archived: bool = False) -> EngineConfig:
+        """Engine settings of a sweep: indices only, no beam snapshots (memory per chunk).
+
+        ``archived``: histories and snapshots (every 10 output samples, the engine
+        default) are streamed to an MCAP archive, whose done mark checks the sample count
+        against the result's histories, so the chunk keeps them until it is marked done.
+        """
+        return EngineConfig(dt=self.dt, precision=self.precision, backend=self.backend,
+                            snapshot_every=EngineConfig.snapshot_every if archived else 0,
+                            keep_histories=archived)
+
+    def validate(self) -> None:
+        """One-line ``ValueError`` for a bad setting."""
+        check_name(self.engine, ENGINES, "engine")
+        check_name(self.backend, BACKENDS, "backend")
+        check_name(self.precision, PRECISIONS, "precision")
+        check_name(self.variant, VARIANTS, "variant")
+        if self.precision == "f32" and self.engine != "taichi":
+            raise ValueError(f"precision f32 needs the taichi engine; {self.engine} runs in f64")
+        if not (self.dt > 0 and math.isfinite(self.dt)):
+            raise ValueError(f"dt must be > 0 s, got {self.dt:g}")
+        if self.elements_per_span < 1:
+            raise ValueError(f"elements_per_span must be ≥ 1, got {self.elements_per_span}")
+        if self.chunk_size < 1:
+            raise ValueError(f"chunk_size must be ≥ 1, got {self.chunk_size}")
+        tl = self.timeline()
+        try:
+            tl.validate()
+        except ValueError as exc:
+            raise ValueError(f"{exc} (t_run = {tl.t_run:g} s, window_start = {tl.window_start:g} s, "
+                             f"t_end = {tl.t_end:g} s)") from None
+
+
+_SETTING_TYPES = {f.name: f.type for f in fields(RunSettings)}
+
+
+def settings_from(mapping: dict, base: RunSettings | None = None) -> RunSettings:
+    """``base`` updated by ``mapping`` (``None`` values are ignored; names checked)."""
+    base = base or RunSettings()
+    kw = {}
+    for key, value in mapping.items():
+        check_name(key, _SETTING_TYPES, "run setting")
+        if value is None:
+            continue
+        kind = _SETTING_TYPES[key]
+        try:
+            if "int" in kind:
+                kw[key] = parse_number(key, value, "int")
+            elif "float" in kind:
+                kw[key] = parse_number(key, value, "float")
+            else:
+                kw[key] = str(value).strip().lower() if key != "variant" else str(value).strip()
+        except ValueError as exc:
+            raise ValueError(f"run setting {exc}") from None
+    return replace(base, **kw)
+
+
+@dataclass(frozen=True)
+class SweepFile:
+    """Contents of a TOML sweep file: axes, ``[run]`` settings, ``[params.*]`` overrides."""
+
+    axes: dict
+    run: dict
+    params: dict
+
+
+def load_sweep_file(path) -> SweepFile:
+    """Read and check a TOML sweep file (format: docs/cli.md, examples/sweeps/)."""
+    path = Path(path)
+    data = read_toml(path, "sweep file")
+    for key in data:
+        check_name(key, ("sweep", "run", "params"), f"table in {path.name}")
+    sweep = data.get("sweep", {})
+    run = data.get("run", {})
+    overrides = data.get("params", {})
+    for label, table in (("sweep", sweep), ("run", run), ("params", overrides)):
+        if not isinstance(table, dict):
+            raise ValueError(f"{path.name}: [{label}] must be a table")
+    axes = {name: axis_from_toml(name, value) for name, value in sweep.items()}
+    settings_from(run)  # names and types checked now, values when merged with the CLI
+    return SweepFile(axes, dict(run), overrides)
+
+
+# ---------------------------------------------------------------- the plan
+@dataclass(frozen=True)
+class SweepPlan:
+    """Everything a sweep needs: axes (name → values, user units), settings, parameters."""
+
+    axes: dict
+    settings: RunSettings = field(default_factory=RunSettings)
+    params: Parameters = field(default_factory=Parameters)
+
+    @property
+    def n_instances(self) -> int:
+        return math.prod(len(v) for v in self.axes.values())
+
+    def iter_specs(self, start: int = 0) -> Iterator[InstanceSpec]:
+        """Instance specs in sweep order, lazily (a 10⁵-point sweep is never materialised)."""
+        names = list(self.axes)
+        combos = itertools.product(*(self.axes[n] for n in names))
+        for combo in itertools.islice(combos, start, None):
+            kw = {}
+            for n, v in zip(names, combo):
+                kw.update(spec_kwargs(n, v))
+            yield InstanceSpec(**kw)
+
+    def describe(self) -> dict:
+        """JSON-ready description of the sweep (axes in user units, settings)."""
+        units = {n: SWEEP_PARAMETERS[n][1] for n in self.axes}
+        return {"axes": {n: list(v) for n, v in self.axes.items()}, "units": units,
+                "n_instances": self.n_instances, "settings": _settings_dict(self.settings)}
+
+
+def _settings_dict(s: RunSettings) -> dict:
+    return {f.name: getattr(s, f.name) for f in fields(s)} | {"window_start": s.timeline().window_start}
+
+
+def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
+              param_args=()) -> SweepPlan:
+    """Merge a TOML file, ``--set`` axes, CLI settings and ``--param`` overrides; check all.
+
+    Precedence: defaults < file < command line (a ``--set`` axis replaces the file's axis
+    of the same name; a setting given on the command line replaces the file's).
+    """
+    loaded = load_sweep_file(sweep_file) if sweep_file is not None else SweepFile({}, {}, {})
+    axes = dict(loaded.axes)
+    seen = set()
+    for text in set_args:
+        name, spec = parse_assignment(text)
+        if name in seen:
+            raise ValueError(f"--set {name} given twice; put all values in one list")
+        seen.add(name)
+        axes[name] = parse_axis(name, spec)
+    if not axes:
+        axes = {"speed": [InstanceSpec().speed / KMH]}
+    for name, values in axes.items():
+        check_axis(name, values)
+    run = settings_from(settings or {}, settings_from(loaded.run))
+    run.validate()
+    overrides = {k: dict(v) for k, v in loaded.params.items()} if loaded.params else {}
+    for text in param_args:
+        section, fname, value = parse_param_override(text)
+        overrides.setdefault(section, {})[fname] = value
+    params = apply_overrides(Parameters(), overrides)
+    plan = SweepPlan(axes, run, params)
+    check_plan(plan)
+    return plan
