@@ -45,8 +45,16 @@ class Start(str, Enum):
 
 
 def build_specs(speeds_kmh, scenario, friction_seeds, height_seeds, design) -> list:
-    """One InstanceSpec per (speed, friction seed, height seed) combination."""
+    """One InstanceSpec per (speed, friction seed, height seed) combination; every value is
+    checked against its valid range first, the error naming its option."""
     from pantotaichi.model import InstanceSpec
+    options = [("speed", v * KMH) for v in speeds_kmh] + [("friction_seed", v) for v in friction_seeds]
+    options += [("height_seed", v) for v in height_seeds] + list(design.items())
+    for name, value in options:
+        try:
+            InstanceSpec(**{name: value}).validate()
+        except ValueError as exc:
+            raise ValueError(f"{exc} (--{name.replace('_', '-')})") from None
     return [InstanceSpec(speed=v * KMH, scenario=scenario, friction_seed=fs, height_seed=hs, **design)
             for v, fs, hs in itertools.product(speeds_kmh, friction_seeds, height_seeds)]
 

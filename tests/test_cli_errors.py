@@ -46,15 +46,15 @@ def test_unknown_engine_did_you_mean(tmp_path):
 
 
 def test_negative_stiffness(tmp_path):
-    run_bad(tmp_path, ["--set", "kb=3000,-10", *SHORT], "kb must be > 0, got -10")
+    run_bad(tmp_path, ["--set", "kb=3000,-10", *SHORT], "kb = -10 N/m is outside the valid range (0, 1e+06] N/m (--set kb)")
 
 
 def test_zero_half_spacing(tmp_path):
-    run_bad(tmp_path, ["--set", "l0=0:0.2:3", *SHORT], "l0 must be > 0, got 0")
+    run_bad(tmp_path, ["--set", "l0=0:0.2:3", *SHORT], "l0 = 0 m is outside the valid range (0, 0.6] m (--set l0)")
 
 
 def test_zero_speed(tmp_path):
-    run_bad(tmp_path, ["--set", "speed=0,100", *SHORT], "speed must be > 0 km/h, got 0")
+    run_bad(tmp_path, ["--set", "speed=0,100", *SHORT], "speed = 0 km/h is outside the valid range (0, 400] km/h (--set speed)")
 
 
 def test_not_a_number(tmp_path):
@@ -66,8 +66,10 @@ def test_malformed_grid(tmp_path):
 
 
 def test_contacts_leave_the_line(tmp_path):
-    # With no line ahead of s0 the rear strip (at s0 - l0) starts before the line.
-    run_bad(tmp_path, ["--param", "line.lead_spans=0", *SHORT], "rear contact would start off the line")
+    # With no line ahead of s0 the rear strip (at s0 - l0) would start before the line: at
+    # least one span of line before s0 is part of the valid range of line.lead_spans.
+    run_bad(tmp_path, ["--param", "line.lead_spans=0", *SHORT],
+            "line.lead_spans = 0 is outside the valid range [1, 100] (--param)")
 
 
 def test_unknown_physical_parameter(tmp_path):

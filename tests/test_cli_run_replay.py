@@ -68,7 +68,8 @@ def test_replay_of_a_truncated_archive_warns_and_exits_1(archived, tmp_path):
 
 
 @pytest.mark.parametrize("args, match", [
-    (["--kb", "-1"], "kb must be > 0"),
+    (["--kb", "-1"], "kb = -1 N/m is outside the valid range (0, 1e+06] N/m (--kb)"),
+    (["--speed", "5000"], "speed = 5000 km/h is outside the valid range (0, 400] km/h (--speed)"),
     (["--t-end", "3.0"], "window_start"),
     (["--dt", "3e-4"], "must divide the output interval"),
     (["--log-instances", "4"], "--log-instances"),

@@ -40,7 +40,6 @@ def test_parity_with_numpy_rhs(variant):
     model = build_model([InstanceSpec(speed=V120, scenario=s) for s in ("baseline", "adverse")] * 3,
                         variant=variant, timeline=SHORT)
     rng = np.random.default_rng(1)
-    n = model.n_instances
     qp = model.q_static + 1e-3 * rng.standard_normal(model.q_static.shape)
     vp = 0.05 * rng.standard_normal(qp.shape)
     qc = model.qc_static + 1e-3 * rng.standard_normal(model.qc_static.shape)
@@ -94,18 +93,19 @@ def test_instance_independence(pair):
 
 
 def test_diverging_instance_is_isolated(pair):
-    """An instance made to diverge (kb far above what dt resolves) is flagged and stopped;
-    the others give the same results as without it."""
-    specs = [InstanceSpec(speed=V120), InstanceSpec(speed=V120, kb=5e8), InstanceSpec(speed=V120, scenario="adverse")]
+    """An instance made to diverge (spring-box damping cb = 1e4 N s/m, its largest valid value:
+    c/m_s ≈ 5300 1/s on a 1.9 kg strip puts h λ ≈ −5 outside Heun's real stability interval
+    [−2, 0] at dt = 1 ms) is flagged and stopped; the others give the same results as without it."""
+    specs = [InstanceSpec(speed=V120), InstanceSpec(speed=V120, cb=1e4), InstanceSpec(speed=V120, scenario="adverse")]
     model = build_model(specs, elements_per_span=2, timeline=SHORT)
     with pytest.raises(UnstableTimeStep, match="above the stability limit"):   # simulate refuses it ...
-        simulate(model, "taichi", EngineConfig(dt=2e-4))
+        simulate(model, "taichi", EngineConfig(dt=1e-3))
     # ... unless told not to check: then the run-time divergence flag isolates the instance
-    res = simulate(model, "taichi", EngineConfig(dt=2e-4, check_stability=False))
+    res = simulate(model, "taichi", EngineConfig(dt=1e-3, check_stability=False))
     assert [r.status for r in res] == ["ok", "diverged", "ok"]
     assert "diverged at t" in res[1].meta["divergence"]
     assert np.isnan(res[1].indices["eta_sigma"])
-    clean = simulate(model.subset([0, 2]), "taichi", EngineConfig(dt=2e-4))
+    clean = simulate(model.subset([0, 2]), "taichi", EngineConfig(dt=1e-3))
     for a, b in zip((res[0], res[2]), clean):
         assert np.array_equal(a.strip_force, b.strip_force)
 

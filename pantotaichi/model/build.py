@@ -11,7 +11,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import equilibrium, line as line_mod, lumped, multibody, scenario
-from ..params import Parameters
+from ..params import Parameters, check_params
 from .spec import VARIANTS, Timeline
 
 
@@ -91,6 +91,7 @@ def build_model(specs, params: Parameters | None = None, variant: str = "multibo
     whole ensemble's, so an instance's result never depends on its chunk).
     """
     params = params or Parameters()
+    check_params(params)
     timeline = timeline or Timeline()
     timeline.validate()
     if variant not in VARIANTS:

@@ -12,12 +12,33 @@ from typing import Optional
 import numpy as np
 
 from . import scenario
-from ..params import KMH, Parameters
+from ..params import KMH, Parameters, Range, field_info
 
 VARIANTS = ("multibody", "lumped")
 DESIGN_FIELDS = {"l0": "half_spacing", "lk": "spring_box_length", "kb": "spring_box_stiffness",
                  "cb": "spring_box_damping", "F0": "spring_box_preload"}
 """Per-instance design name (paper symbol) → field of :class:`~pantotaichi.params.PantographParams`."""
+
+
+MAX_SPEED = 400.0 * KMH
+"""Fastest running speed accepted [m/s]: 400 km/h, far above metro service (80–120 km/h);
+beyond it the planar, quasi-rigid-line assumptions of SPEC §2 are not meant to hold."""
+
+
+def _design_range(name):
+    group, fname = ("support", "stiffness_factor") if name == "support_factor" else \
+        ("pantograph", DESIGN_FIELDS.get(name, name))
+    info = field_info(group, fname)
+    return info["range"], info["unit"], 1.0
+
+
+SPEC_RANGES = {
+    "speed": (Range(0.0, MAX_SPEED, lo_open=True), "km/h", 1.0 / KMH),
+    "friction_seed": (Range(0, 2**32 - 1), "-", 1.0),
+    "height_seed": (Range(0, 2**32 - 1), "-", 1.0),
+    **{k: _design_range(k) for k in (*DESIGN_FIELDS, "support_factor", "static_uplift")},
+}
+"""name → (valid range [SI], unit shown, factor SI → shown) of every InstanceSpec field."""
 
 
 @dataclass(frozen=True)
@@ -50,19 +71,19 @@ class InstanceSpec:
         return out
 
     def validate(self) -> None:
-        """One-line ``ValueError`` for impossible values."""
+        """One-line ``ValueError`` for a value outside its valid range (:data:`SPEC_RANGES`,
+        docs/parameters.md "Valid ranges"), naming the value, the range and the unit."""
         if self.scenario not in scenario.SCENARIOS:
             raise ValueError(f"unknown scenario {self.scenario!r}; choose from {scenario.SCENARIOS}")
-        if not self.speed > 0:
-            raise ValueError(f"speed must be > 0 m/s, got {self.speed}")
-        for k in ("l0", "lk", "kb", "static_uplift", "support_factor"):
-            v = getattr(self, k)
-            if v is not None and not v > 0:
-                raise ValueError(f"{k} must be > 0, got {v}")
-        for k in ("cb", "F0"):
-            v = getattr(self, k)
-            if v is not None and v < 0:
-                raise ValueError(f"{k} must be ≥ 0, got {v}")
+        for name, (rng, unit, scale) in SPEC_RANGES.items():
+            v = getattr(self, name)
+            if v is None:
+                continue
+            if name.endswith("_seed") and (not float(v).is_integer() or isinstance(v, bool)):
+                raise ValueError(f"{name} must be a whole number, got {v!r}")
+            if not rng.contains(float(v)):
+                u = "" if unit == "-" else f" {unit}"
+                raise ValueError(f"{name} = {v * scale:g}{u} is outside the valid range {rng.describe(scale)}{u}")
 
     def as_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}

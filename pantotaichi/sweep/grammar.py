@@ -94,14 +94,10 @@ def check_axis(name: str, values: list) -> None:
     for v in values:
         if name == "scenario":
             check_name(v, SCENARIOS, "scenario")
-        if name in ("friction_seed", "height_seed") and v < 0:
-            raise ValueError(f"{name} must be ≥ 0, got {v}")
         try:
             InstanceSpec(**spec_kwargs(name, v)).validate()
         except ValueError as exc:
-            if name == "speed":
-                raise ValueError(f"speed must be > 0 km/h, got {v:g}") from None
-            raise ValueError(str(exc)) from None
+            raise ValueError(f"{exc} (--set {name})") from None
 
 
 def parse_param_override(text: str) -> tuple[str, str, object]:

@@ -186,11 +186,13 @@ def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
         check_axis(name, values)
     run = settings_from(settings or {}, settings_from(loaded.run))
     run.validate()
-    overrides = {k: dict(v) for k, v in loaded.params.items()} if loaded.params else {}
+    params = apply_overrides(Parameters(), {k: dict(v) for k, v in loaded.params.items()},
+                             Path(sweep_file).name if sweep_file is not None else "")
+    cli = {}
     for text in param_args:
         section, fname, value = parse_param_override(text)
-        overrides.setdefault(section, {})[fname] = value
-    params = apply_overrides(Parameters(), overrides)
+        cli.setdefault(section, {})[fname] = value
+    params = apply_overrides(params, cli, "--param")
     plan = SweepPlan(axes, run, params)
     check_plan(plan)
     return plan
