@@ -41,7 +41,9 @@ def main(argv=None) -> int:
     ap.add_argument("old")
     ap.add_argument("new")
     ap.add_argument("--rtol", type=float, default=1e-9)
+    ap.add_argument("--ignore", action="append", default=[], help="another key to leave out (repeatable)")
     args = ap.parse_args(argv)
+    IGNORED.update(args.ignore)
     with open(args.old) as f1, open(args.new) as f2:
         diffs = []
         walk(json.load(f1), json.load(f2), "", diffs)

@@ -5,7 +5,7 @@ from typing import List, Optional
 
 import typer
 
-from .common import err_console, guarded, print_json
+from .common import PARAMS, err_console, guarded, load_params, print_json
 
 
 @guarded
@@ -16,6 +16,7 @@ def bench(
     backend: str = typer.Option("cpu", help="cpu | gpu | cuda | vulkan | auto"),
     precision: str = typer.Option("f64", help="f64 | f32"),
     numpy_max_n: int = typer.Option(1024, help="largest N also run with the numpy baseline"),
+    params_spec: Optional[str] = PARAMS,
     json_out: bool = typer.Option(False, "--json", help="print a list of JSON records"),
 ):
     """Throughput (instance-seconds per wall-second) vs the reference and numpy paths."""
@@ -23,7 +24,7 @@ def bench(
     if dt <= 0 or duration <= 0:
         raise ValueError("dt and duration must be > 0")
     recs = run_benchmark(tuple(sizes) if sizes else DEFAULT_SIZES, dt=dt, duration=duration, backend=backend,
-                         precision=precision, numpy_max_n=numpy_max_n,
+                         precision=precision, numpy_max_n=numpy_max_n, params=load_params(params_spec).params,
                          log=lambda m: err_console.print(m, highlight=False))
     if json_out:
         print_json(recs)

@@ -12,6 +12,41 @@ from pantotaichi.io.jsondata import jsonable
 
 err_console = Console(stderr=True)
 
+PARAMS = typer.Option(None, "--params", metavar="FILE|PRESET",
+                      help="physical parameters: a TOML parameter file or a preset name (line-test, span-8.5, "
+                           "...; `pantotaichi params` lists them) \\[default: line-test]")
+
+
+def load_params(spec):
+    """The :class:`~pantotaichi.params.EffectiveParams` of ``--params`` (None: the default preset)."""
+    from pantotaichi.params import load
+    return load(spec)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (what batch schedulers, containers and ``timeout`` send), handled like Ctrl-C:
+    finished work kept, archives closed, no temporary file left; exit code 128 + 15."""
+
+    exit_code = 143
+
+
+def interrupt_exit_code(exc) -> int:
+    """130 for Ctrl-C (128 + SIGINT), 143 for SIGTERM (128 + SIGTERM)."""
+    return getattr(exc, "exit_code", 130)
+
+
+def install_sigterm_handler():
+    """Turn SIGTERM into :class:`Terminated` in the main thread; returns the previous handler
+    (None when this is not the main thread, where handlers cannot be installed)."""
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def handler(signum, frame):
+        raise Terminated()
+    return signal.signal(signal.SIGTERM, handler)
+
 
 class UserError(Exception):
     """A bad input that the CLI reports as one line (exit code 2)."""

@@ -13,7 +13,7 @@ from rich.text import Text
 
 from pantotaichi.params import KMH
 
-from .common import err_console, guarded, print_json
+from .common import PARAMS, err_console, guarded, interrupt_exit_code, load_params, print_json
 
 
 class Viewer(str, Enum):
@@ -77,13 +77,14 @@ def result_json(r) -> dict:
             "indices": r.indices, "meta": {k: v for k, v in r.meta.items() if k != "spec"}}
 
 
-def _simulate(model, engine, config, mcap, logger, progress, deflection_every=1):
+def _simulate(model, engine, config, mcap, logger, progress, deflection_every=1, params_label=None):
     """Run, archived if ``mcap`` is set; ``logger`` (Rerun) receives every chunk."""
     from pantotaichi.engines import simulate
     from pantotaichi.io.mcap_io import simulate_archived
     if mcap is not None:
         return simulate_archived(model, mcap, engine=engine, config=config, on_chunk=logger,
-                                 engine_progress=progress, deflection_every=deflection_every)
+                                 engine_progress=progress, deflection_every=deflection_every,
+                                 params_label=params_label)
     return simulate(model, engine=engine, config=config, progress=progress, on_chunk=logger)
 
 
@@ -122,6 +123,7 @@ def run(
     log_instances: Optional[str] = typer.Option(None, help="instances to stream to Rerun, e.g. 0,3,7 or all"),
     mcap: Optional[Path] = typer.Option(None, help="write an MCAP archive here"),
     deflection_every: int = typer.Option(1, help="archive every n-th beam snapshot"),
+    params_spec: Optional[str] = PARAMS,
     json_out: bool = typer.Option(False, "--json", help="print a JSON object"),
 ):
     """Simulate one instance (or the product of repeated --speed/--*-seed values)."""
@@ -129,6 +131,7 @@ def run(
     from pantotaichi.io.paths import check_writable
     from pantotaichi.io.rerun_io import RerunLogger, parse_instances
     from pantotaichi.model import Timeline, build_model
+    eff = load_params(params_spec)
     design = {k: v for k, v in dict(l0=l0, lk=lk, kb=kb, cb=cb, F0=F0).items() if v is not None}
     specs = build_specs(speed, scenario.value, friction_seed, height_seed, design)
     timeline = Timeline(t_end=t_end, window_start=window_start, start=start.value)
@@ -142,22 +145,23 @@ def run(
             check_writable(path)
     config = EngineConfig(dt=dt, snapshot_every=snapshot_every, backend=backend, precision=precision)
     config.validate()
-    model = build_model(specs, variant=variant.value, elements_per_span=elements_per_span, timeline=timeline)
-    logger = RerunLogger(model, mode, rrd_path=rrd, keys=keys) if mode != "none" else None
-    results = _execute(model, engine.value, config, mcap, logger, deflection_every)
-    _report(results, logger, mcap, json_out)
+    model = build_model(specs, eff.params, variant.value, elements_per_span, timeline)
+    logger = RerunLogger(model, mode, rrd_path=rrd, keys=keys, params=eff) if mode != "none" else None
+    results = _execute(model, engine.value, config, mcap, logger, deflection_every, eff.label)
+    _report(results, logger, mcap, json_out, eff)
 
 
-def _execute(model, engine, config, mcap, logger, deflection_every):
+def _execute(model, engine, config, mcap, logger, deflection_every, params_label=None):
     """Simulate; Ctrl-C keeps what was recorded (exit 130), other errors drop the .rrd."""
     try:
-        results = _with_progress(lambda p: _simulate(model, engine, config, mcap, logger, p, deflection_every))
-    except KeyboardInterrupt:
+        results = _with_progress(lambda p: _simulate(model, engine, config, mcap, logger, p, deflection_every,
+                                                     params_label))
+    except KeyboardInterrupt as exc:
         if logger is not None:
             logger.close()
         err_console.print("interrupted" + (f": {mcap} keeps every finished instance" if mcap else ""),
                           markup=False, highlight=False)
-        raise typer.Exit(code=130)
+        raise typer.Exit(code=interrupt_exit_code(exc))
     except BaseException:
         if logger is not None:
             logger.abort()
@@ -167,12 +171,13 @@ def _execute(model, engine, config, mcap, logger, deflection_every):
     return results
 
 
-def _report(results, logger, mcap, json_out: bool) -> None:
+def _report(results, logger, mcap, json_out: bool, eff) -> None:
+    from pantotaichi.params import record
     files = {"mcap": str(mcap) if mcap else None,
              "rrd": str(logger.rrd_path) if logger is not None and logger.rrd_path else None,
              "grpc": logger.url if logger is not None else None}
     if json_out:
-        print_json({"instances": [result_json(r) for r in results], "files": files})
+        print_json({"instances": [result_json(r) for r in results], "files": files, "params": record(eff)})
     else:
         print_indices(results, "pantotaichi run")
     for name, value in files.items():

@@ -12,7 +12,7 @@ from typing import Optional
 
 import typer
 
-from .common import err_console, guarded, print_json
+from .common import PARAMS, err_console, guarded, load_params, print_json
 
 study_app = typer.Typer(no_args_is_help=True, add_completion=False,
                         help="The paper's studies, each as ensemble launches (SPEC §5).")
@@ -25,9 +25,11 @@ JSON = typer.Option(False, "--json", help="print a JSON object on stdout")
 R_OPT = typer.Option(None, "--r", help="optimised change ratios 'l0,lk,kb,cb' (default: run the optimisation)")
 
 
-def _config(engine: str, quick: bool, dt: Optional[float], t_end: Optional[float], **kw):
+def _config(engine: str, quick: bool, dt: Optional[float], t_end: Optional[float], params_spec=None, **kw):
     from dataclasses import replace
     from pantotaichi.studies.runner import StudyConfig, quick_config
+    eff = load_params(params_spec)
+    kw.update(params=eff.params, params_label=eff.label)
     cfg = quick_config(engine, **kw) if quick else StudyConfig(engine=engine, **kw)
     if dt is not None:
         cfg = cfg.with_(engine_config=replace(cfg.engine_config, dt=dt))
@@ -74,10 +76,10 @@ def _fmt_idx(d: dict) -> str:
 @study_app.command("response")
 @guarded
 def response(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-             t_end: Optional[float] = T_END, json_out: bool = JSON):
+             t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS):
     """Baseline vs adverse at 120 km/h: max/min/mean/std of the total force (Table 2)."""
     from pantotaichi.studies.response import run_response
-    out = run_response(_config(engine, quick, dt, t_end))
+    out = run_response(_config(engine, quick, dt, t_end, params_spec))
     data = {"table2": out["table2"], "config": out["config"]}
     _emit(data, json_out, lambda d: [f"{c}: " + "  ".join(f"{k} {d['table2'][c][k]:.2f} N"
                                                            for k in ("max", "min", "mean", "std"))
@@ -87,10 +89,10 @@ def response(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT
 @study_app.command("convergence")
 @guarded
 def convergence(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-                t_end: Optional[float] = T_END, json_out: bool = JSON):
+                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS):
     """4 vs 8 elements per span and dt vs dt/2 (Table 3)."""
     from pantotaichi.studies.response import run_convergence
-    out = run_convergence(_config(engine, quick, dt, t_end))
+    out = run_convergence(_config(engine, quick, dt, t_end, params_spec))
     _emit(out, json_out, lambda d: [f"{r['elements_per_span']} el/span, dt {r['dt_ms']:.3f} ms: {_fmt_idx(r)}"
                                     for r in d["table3"]] + [f"max |change| {d['max_abs_change_pct']:.3f} %"])
 
@@ -98,11 +100,11 @@ def convergence(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] =
 @study_app.command("sensitivity")
 @guarded
 def sensitivity(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-                t_end: Optional[float] = T_END, json_out: bool = JSON,
+                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
                 no_f0: bool = typer.Option(False, "--no-f0", help="leave out the F0 ±30 % check")):
     """One-factor-at-a-time l0, lk, kb, cb at ±10/20/30 % as one ensemble (§4.1)."""
     from pantotaichi.studies.sensitivity import run_sensitivity
-    out = run_sensitivity(_config(engine, quick, dt, t_end), include_f0=not no_f0)
+    out = run_sensitivity(_config(engine, quick, dt, t_end, params_spec), include_f0=not no_f0)
     data = {k: v for k, v in out.items() if k != "cases"}
     _emit(data, json_out, lambda d: [f"{p}: trends " + "  ".join(f"{k} {d['trend'][p][k]:+.3f}"
                                                                  for k in ("eta_phi", "eta_sigma", "eta_U"))
@@ -113,12 +115,12 @@ def sensitivity(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] =
 @study_app.command("optimise")
 @guarded
 def optimise(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-             t_end: Optional[float] = T_END, json_out: bool = JSON,
+             t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
              weights: str = typer.Option("W1", "--weights", help="W1 | W2 | W3 (Table 7)")):
     """Coordinate search over l0, lk, kb, cb (§4.2; Tables 4–5)."""
     from pantotaichi.studies.objective import Weights
     from pantotaichi.studies.optimisation import run_optimisation
-    out = run_optimisation(_config(engine, quick, dt, t_end), Weights.named(weights))["summary"]
+    out = run_optimisation(_config(engine, quick, dt, t_end, params_spec), Weights.named(weights))["summary"]
     _emit(out, json_out, lambda d: ["r: " + "  ".join(f"{k} {v:+.3f}" for k, v in d["r"].items()),
                                     f"J {d['J0']:.4f} → {d['J']:.4f} ({d['J_reduction_pct']:.2f} %)",
                                     "before: " + _fmt_idx(d["table5"]["before"]),
@@ -128,12 +130,12 @@ def optimise(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT
 @study_app.command("robustness")
 @guarded
 def robustness(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-               t_end: Optional[float] = T_END, json_out: bool = JSON, r: Optional[str] = R_OPT):
+               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, r: Optional[str] = R_OPT):
     """Friction seeds with +10 % ranking, weight sets, cross-condition (Tables 6–8)."""
     from pantotaichi.studies.objective import Weights
     from pantotaichi.studies.optimisation import DesignEvaluator
     from pantotaichi.studies.robustness import run_cross_condition, run_seeds, weights_table
-    cfg = _config(engine, quick, dt, t_end)
+    cfg = _config(engine, quick, dt, t_end, params_spec)
     r_opt = _r_vector(cfg, r)
     ev = DesignEvaluator(cfg, Weights())
     ev.simulate([(0.0,) * 4, r_opt])
@@ -148,13 +150,13 @@ def robustness(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = 
 @study_app.command("montecarlo")
 @guarded
 def montecarlo(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-               t_end: Optional[float] = T_END, json_out: bool = JSON, r: Optional[str] = R_OPT,
+               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, r: Optional[str] = R_OPT,
                n: int = typer.Option(1000, "--n", min=2, help="number of friction/support realisations"),
                seed: int = typer.Option(2026, "--seed", help="master seed of the realisations"),
                out: Optional[Path] = typer.Option(None, "--out", help="write the full result (JSON) here")):
     """Beyond the paper: improvement distributions over n random realisations."""
     from pantotaichi.studies.montecarlo import run_monte_carlo
-    cfg = _config(engine, quick, dt, t_end)
+    cfg = _config(engine, quick, dt, t_end, params_spec)
     res = run_monte_carlo(cfg, _r_vector(cfg, r), n, seed)
     _write(out, res)
     data = {k: v for k, v in res.items() if k not in ("improvements_pct", "seeds")}
@@ -166,13 +168,13 @@ def montecarlo(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = 
 @study_app.command("scan")
 @guarded
 def scan(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-         t_end: Optional[float] = T_END, json_out: bool = JSON, r: Optional[str] = R_OPT,
+         t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, r: Optional[str] = R_OPT,
          n: int = typer.Option(10000, "--n", min=2, help="number of designs in the ±30 % box"),
          method: str = typer.Option("sobol", "--method", help="sobol | grid"),
          out: Optional[Path] = typer.Option(None, "--out", help="write every design's result (JSON) here")):
     """Beyond the paper: dense scan of the design box, best design and Pareto front."""
     from pantotaichi.studies.montecarlo import run_scan
-    cfg = _config(engine, quick, dt, t_end)
+    cfg = _config(engine, quick, dt, t_end, params_spec)
     res = run_scan(cfg, _r_vector(cfg, r), n, method)
     _write(out, res)
     data = {k: v for k, v in res.items() if k not in ("r", "J", "feasible", "eta")}
@@ -189,17 +191,17 @@ def _write(path: Optional[Path], obj) -> None:
 
 
 REPRODUCE_KEYS = ("table2", "table3", "table4", "table5", "table7", "table8", "sensitivity_ranking", "config",
-                  "step_wall_s", "wall_s", "report")
+                  "step_wall_s", "wall_s", "report", "params")
 
 
 @guarded
 def reproduce(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-              t_end: Optional[float] = T_END, json_out: bool = JSON,
+              t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
               out: Path = typer.Option(Path("reproduction"), "--out", help="report folder"),
               figures: bool = typer.Option(True, "--figures/--no-figures", help="draw the PNG figures")):
     """Every study of the paper end to end; writes OUT/report.md, summary.json, figures."""
     from pantotaichi.studies.reproduce import reproduce as run
-    summary = run(_config(engine, quick, dt, t_end), out_dir=out, figures=figures, log=_log)
+    summary = run(_config(engine, quick, dt, t_end, params_spec), out_dir=out, figures=figures, log=_log)
     data = {k: summary[k] for k in REPRODUCE_KEYS if k in summary}
     data["table6"] = summary["table6"]["summary"]
     _emit(data, json_out, lambda d: [f"report: {d['report']}", f"wall: {d['wall_s']:.1f} s"])

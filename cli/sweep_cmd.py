@@ -15,9 +15,8 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from .common import err_console, guarded
+from .common import PARAMS, err_console, guarded, interrupt_exit_code
 
-EXIT_INTERRUPTED = 130  # 128 + SIGINT, the shell convention for Ctrl-C
 
 # The table fits 80 columns with a few axes; max/min and the rest are in the files.
 _TABLE_INDICES = (("eta_phi", "η_φ\n[deg]", "{:.3f}"), ("eta_sigma", "η_σ\n[N]", "{:.2f}"),
@@ -26,15 +25,17 @@ _TABLE_INDICES = (("eta_phi", "η_φ\n[deg]", "{:.3f}"), ("eta_sigma", "η_σ\n[
 
 def _open_sinks(plan, csv_path, json_path, json_stdout, mcap_path):
     """Open every output before simulating: an unwritable path fails now, with nothing run."""
-    from pantotaichi.sweep.sinks import ArchiveSink, CsvSink, JsonSink, Sinks
+    from pantotaichi.sweep.sinks import ArchiveSink, CsvSink, JsonSink, Sinks, params_path
     paths = [Path(p).resolve() for p in (csv_path, json_path, mcap_path) if p is not None]
+    if csv_path is not None:
+        paths.append(params_path(csv_path).resolve())
     if len(set(paths)) < len(paths):
-        raise ValueError("--csv, --json-out and --mcap must name different files")
+        raise ValueError("--csv (and its .params.toml), --json-out and --mcap must name different files")
     sinks = Sinks()
     if mcap_path is not None:
         sinks.add(ArchiveSink, mcap_path, plan)
     if csv_path is not None:
-        sinks.add(CsvSink, csv_path)
+        sinks.add(CsvSink, csv_path, plan)
     if json_path is not None:
         sinks.add(JsonSink, plan.describe(), path=json_path)
     if json_stdout:
@@ -99,8 +100,10 @@ def _fmt(value) -> str:
 def sweep(
     set_: List[str] = typer.Option([], "--set", "-s", metavar="NAME=SPEC",
                                    help="sweep axis: NAME=START:STOP:NUM (grid, NUM points) or NAME=v1,v2 (list); "
-                                        "repeatable; speed in km/h"),
+                                        "repeatable; speed in km/h; NAME is a per-instance parameter (speed, kb, "
+                                        "...) or a shared one, GROUP.FIELD (line.support_stiffness, ...)"),
     file: Optional[Path] = typer.Option(None, "--file", "-f", help="TOML sweep file (tables sweep, run, params.*)"),
+    params_spec: Optional[str] = PARAMS,
     param: List[str] = typer.Option([], "--param", metavar="SECTION.FIELD=VALUE",
                                     help="physical parameter override, e.g. line.lead_spans=3"),
     engine: Optional[str] = typer.Option(None, help="taichi | numpy | reference \\[default: taichi]"),
@@ -127,7 +130,7 @@ def sweep(
     settings = {"engine": engine, "backend": backend, "precision": precision, "dt": dt,
                 "elements_per_span": elements_per_span, "t_end": t_end, "window_start": window_start,
                 "start": start, "variant": variant, "chunk_size": chunk_size}
-    plan = make_plan(set_, file, settings, param)
+    plan = make_plan(set_, file, settings, param, params_spec)
     sinks = _open_sinks(plan, csv, json_out, json_stdout, mcap)
     try:
         outcome = _run_with_progress(plan, sinks, progress, rows)
@@ -143,4 +146,4 @@ def sweep(
     if outcome.interrupted:
         err_console.print(f"interrupted: kept {outcome.n_done} of {outcome.n_total} instances "
                           f"({outcome.n_chunks} finished chunks)", markup=False, highlight=False, soft_wrap=True)
-        raise typer.Exit(code=EXIT_INTERRUPTED)
+        raise typer.Exit(code=interrupt_exit_code(outcome.interrupt))

@@ -148,3 +148,32 @@ def test_progress_counts_instance_steps():
     assert all(t == total for _, t in seen)
     assert [d for d, _ in seen] == sorted(d for d, _ in seen)
     assert seen[-1][0] == total
+
+
+def test_shared_parameter_axis_is_one_ensemble_per_set(tmp_path):
+    """--set line.support_stiffness=... beside a per-instance axis: shared axes vary slowest,
+    each distinct set is one block (one ensemble, run chunk by chunk), results in one table,
+    and each block equals the same instances run with that value as a plain override."""
+    axes = ["kb=3000,4000", "line.support_stiffness=6e4,6e5"]   # the shared axis is moved first
+    plan = make_plan(axes, settings=dict(SHORT, chunk_size=1))
+    assert list(plan.axes) == ["line.support_stiffness", "kb"] and plan.n_instances == 4
+    assert [b.shared for b in plan.blocks()] == [{"line.support_stiffness": 6e4}, {"line.support_stiffness": 6e5}]
+    sink = ListSink()
+    out = run_sweep(plan, sink)
+    assert out.n_done == 4 and out.n_chunks == 4
+    assert [(r["instance"], r["line.support_stiffness"], r["kb"]) for r in sink.rows] == [
+        (0, 6e4, 3000.0), (1, 6e4, 4000.0), (2, 6e5, 3000.0), (3, 6e5, 4000.0)]
+    assert sink.rows[0]["params_hash"] != sink.rows[2]["params_hash"]
+    alone = ListSink()
+    run_sweep(make_plan(["kb=3000,4000"], settings=SHORT, param_args=["line.support_stiffness=6e5"]), alone)
+    for a, b in zip(sink.rows[2:], alone.rows):
+        assert a["params_hash"] == b["params_hash"]
+        for key in ("eta_phi", "eta_sigma", "eta_U", "mean"):
+            assert a[key] == pytest.approx(b[key], rel=1e-12)
+    assert sink.rows[0]["eta_sigma"] != pytest.approx(sink.rows[2]["eta_sigma"], rel=1e-6)
+    # the same grammar in a TOML sweep file
+    f = tmp_path / "s.toml"
+    f.write_text('[sweep]\nkb = [3000, 4000]\n"line.support_stiffness" = {start = 6e4, stop = 6e5, num = 2}\n'
+                 '"contact.stiffness" = "5e4,8e4"\n')
+    plan = make_plan(sweep_file=f, settings=SHORT)
+    assert list(plan.axes) == ["line.support_stiffness", "contact.stiffness", "kb"] and plan.n_instances == 8

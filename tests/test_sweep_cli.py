@@ -9,6 +9,7 @@ import os
 from typer.testing import CliRunner
 
 import pantotaichi.engines as engines
+from pantotaichi.io.replay import read_archive
 from pantotaichi_cli.main import app
 
 SHORT = ["--engine", "numpy", "--dt", "2e-4", "--t-end", "3.05", "--no-progress"]
@@ -32,7 +33,12 @@ def test_sweep_writes_csv_json_and_table(tmp_path):
     for r, j in zip(rows, doc["instances"]):
         assert math.isclose(float(r["eta_sigma"]), j["eta_sigma"], rel_tol=1e-12)
         assert j["status"] == "ok" and j["eta_sigma"] > 0
-    assert sorted(os.listdir(tmp_path)) == ["r.csv", "r.json"]   # no temporary files left
+    # the effective parameter set is recorded: its hash in every row and in the JSON, its
+    # values beside the CSV as a ready-to-use --params file that loads to the same hash
+    from pantotaichi.params import load
+    assert {r["params_hash"] for r in rows} == {doc["sweep"]["params"]["hash"]}
+    assert load(str(tmp_path / "r.params.toml")).hash == doc["sweep"]["params"]["hash"]
+    assert sorted(os.listdir(tmp_path)) == ["r.csv", "r.json", "r.params.toml"]   # no temporary files left
 
 
 def test_json_on_stdout_is_one_document(tmp_path):
@@ -73,7 +79,6 @@ def test_ctrl_c_exits_130_and_keeps_finished_chunks(tmp_path, monkeypatch):
 
 
 def test_mcap_archive_holds_every_chunk(tmp_path):
-    from pantotaichi.io.replay import read_archive
     csv_path, mcap_path = tmp_path / "r.csv", tmp_path / "r.mcap"
     result = CliRunner().invoke(app, ["sweep", "--set", "kb=3000,4000", *SHORT, "--chunk-size", "1",
                                       "--csv", str(csv_path), "--mcap", str(mcap_path)])
@@ -106,3 +111,34 @@ def test_error_in_a_later_chunk_removes_partial_files(tmp_path, monkeypatch):
     assert result.exit_code == 2, result.output
     assert result.stderr.strip().splitlines() == ["error: dt = 0.0002 s is above the stability limit (test)"]
     assert os.listdir(out) == []
+
+
+def test_sigterm_keeps_finished_chunks_and_leaves_no_temporary_file(tmp_path):
+    """SIGTERM (batch schedulers, containers, `timeout`) is handled like Ctrl-C: the chunks
+    finished before it are written, the archive is closed and valid, exit code 143, and no
+    temporary file is left behind."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    code = "from pantotaichi_cli.main import main; main()"
+    args = ["sweep", "--set", "kb=3000:4000:40", "--engine", "numpy", "--dt", "2e-4", "--t-end", "3.1",
+            "--chunk-size", "1", "--no-progress", "--csv", "r.csv", "--mcap", "r.mcap"]
+    proc = subprocess.Popen([sys.executable, "-c", code, *args], cwd=tmp_path, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while True:   # wait until the temporary CSV holds the header and at least one finished row
+        parts = [p for p in tmp_path.iterdir() if p.name.startswith(".r.csv.")]
+        if parts and len(parts[0].read_text().splitlines()) >= 2:
+            break
+        assert time.monotonic() < deadline and proc.poll() is None, proc.communicate()
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 143, err.decode()
+    assert "interrupted: kept" in err.decode()
+    rows = list(csv.DictReader((tmp_path / "r.csv").open()))
+    assert 1 <= len(rows) < 40 and [int(r["instance"]) for r in rows] == list(range(len(rows)))
+    meta, results = read_archive(tmp_path / "r.mcap", strict=True)
+    assert meta["archive"]["interrupted"] and meta["archive"]["finished"] == list(range(len(rows)))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv", "r.mcap", "r.params.toml"]

@@ -30,6 +30,7 @@ import numpy as np
 from mcap.writer import CompressionType, Writer
 
 from . import cdr
+from ..params import params_hash
 from .jsondata import jsonable
 from .paths import check_writable, partial_path
 
@@ -117,7 +118,8 @@ class ArchiveWriter:
                   "elements_per_span": elements_per_span, "n_planned": n_planned,
                   "deflection_every": self.deflection_every, "layout": self.layout,
                   "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-                  "timeline": timeline, "params": params, "engine_config": cfg, **(extra or {})}
+                  "timeline": timeline, "params": params, "params_hash": params_hash(params),
+                  "engine_config": cfg, **(extra or {})}
         self._mcap.add_metadata("pantotaichi", {k: _dumps(v) for k, v in header.items()})
 
     @classmethod
@@ -158,10 +160,10 @@ class ArchiveWriter:
                 "seeds": {s: spec.get(s) for s in ("friction_seed", "height_seed")}, **(extra or {})}
         self._mcap.add_metadata("instance", {k: _dumps(v) for k, v in data.items()})
 
-    def add_model_instances(self, model, keys) -> None:
+    def add_model_instances(self, model, keys, extra=None) -> None:
         node_x = model.line.node_x
         for i, key in enumerate(keys):
-            self.add_instance(int(key), model.specs[i].as_dict(), node_x, model.n_contacts)
+            self.add_instance(int(key), model.specs[i].as_dict(), node_x, model.n_contacts, extra)
 
     # -- data -------------------------------------------------------------------------------
     def _write(self, channel: int, t, payloads: list) -> None:
@@ -187,13 +189,14 @@ class ArchiveWriter:
             else:
                 self._write(channel, t, cdr.encode_deflection(t, y))
 
-    def chunk_sink(self, model, keys=None, then=None):
+    def chunk_sink(self, model, keys=None, then=None, extra=None):
         """``on_chunk`` callback writing every chunk of ``model`` (instance i → ``keys[i]``).
 
-        ``then(chunk)``, if given, is called afterwards (e.g. the Rerun logger).
+        ``then(chunk)``, if given, is called afterwards (e.g. the Rerun logger); ``extra``:
+        more metadata of each instance (e.g. its parameter-set hash in a shared sweep).
         """
         keys = list(range(model.n_instances)) if keys is None else [int(k) for k in keys]
-        self.add_model_instances(model, keys)
+        self.add_model_instances(model, keys, extra)
         seen = {"snapshots": 0}   # global snapshot index, for decimation across chunks
 
         def on_chunk(chunk):
@@ -276,7 +279,8 @@ def write_results(path, model, results, *, engine=None, config=None, keys=None,
 
 def simulate_archived(model, path, *, engine: str = "taichi", config=None, batch_size=None,
                       resume: bool = False, deflection_every: int = 1, progress=None, on_chunk=None,
-                      engine_progress=None, extended: bool = False, layout: str = "auto") -> list:
+                      engine_progress=None, extended: bool = False, layout: str = "auto",
+                      params_label: str | None = None) -> list:
     """Simulate ``model`` in batches and archive it as it goes; returns every Result.
 
     Instance i of ``model`` has key i. ``batch_size`` instances share one ``simulate`` call
@@ -299,8 +303,9 @@ def simulate_archived(model, path, *, engine: str = "taichi", config=None, batch
     todo = [i for i in range(model.n_instances) if i not in previous]
     size = batch_size or max(len(todo), 1)
     results = dict(previous)
+    extra = {"params_label": params_label} if params_label else None
     with ArchiveWriter.for_model(path, model, engine, config, deflection_every=deflection_every,
-                                 layout=layout) as w:
+                                 layout=layout, extra=extra) as w:
         for key, r in previous.items():
             w.write_result(key, r, decimate=False)   # already decimated when first written
         setup = EnsembleSetup(engine=engine, config=config)

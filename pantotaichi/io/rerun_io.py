@@ -88,10 +88,11 @@ class RerunLogger:
     """
 
     def __init__(self, model, mode: str = "save", *, rrd_path=None, keys=None, recording_id=None,
-                 grpc_port=None):
+                 grpc_port=None, params=None):
         if mode not in VIEWER_MODES:
             raise ValueError(f"unknown viewer mode {mode!r}; choose from {VIEWER_MODES}")
         self.model, self.mode = model, mode
+        self.params = params     # EffectiveParams (label, origins) or None: the model's own set
         self.keys = [0] if keys is None else [int(k) for k in keys]
         if not self.keys or not all(0 <= k < model.n_instances for k in self.keys):
             raise ValueError(f"instances to log must be in 0..{model.n_instances - 1}, got {self.keys}")
@@ -135,6 +136,14 @@ class RerunLogger:
             table = "\n".join(["| parameter | value |", "|---|---|"] + [f"| {n} | {v} |" for n, v in spec.items()])
             self.rec.log(entity(key, "parameters"), rr.TextDocument(table, media_type="text/markdown"),
                          rr.AnyValues(**spec, variant=self.model.variant), static=True)
+        self._log_params()
+
+    def _log_params(self) -> None:
+        """The effective physical parameter set (a ready-to-use ``--params`` file) and its hash."""
+        from ..params import EffectiveParams, to_toml
+        eff = self.params if self.params is not None else EffectiveParams(self.model.params, "model")
+        self.rec.log("params", rr.TextDocument(to_toml(eff), media_type="text/plain"),
+                     rr.AnyValues(params_hash=eff.hash, params_label=eff.label), static=True)
 
     def __call__(self, chunk: dict) -> None:
         """Send one engine chunk (see ``pantotaichi.engines.common.ChunkEmitter``)."""

@@ -155,6 +155,9 @@ def write_report(summary: dict, figures: dict, path) -> str:
              f"Engine `{c['engine']}`, dt = {c['dt'] * 1e3:.3f} ms, timeline 0…{c['t_end']} s "
              f"(running from {c['t_run']} s, statistics from {c['window_start']} s, start `{c['start']}`), "
              f"{c['elements_per_span']} elements per span. Wall time {summary['wall_s']:.1f} s.", "",
+             f"Parameters: `{c.get('params_label', 'line-test')}` (hash `{c.get('params_hash', '?')}`; every "
+             "value in `summary.json` → `params`, or `pantotaichi params --params "
+             f"{c.get('params_label', 'line-test')} --toml`).", "",
              "Our parameters are not the authors' (unpublished), so magnitudes differ; the "
              "directions table at the end says which effects keep the paper's sign; "
              "docs/studies.md discusses what explains the differences.", ""]

@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from ..io.jsondata import jsonable
+from ..params import EffectiveParams, record
 from . import figures_histories as fh, figures_studies as fs
 from .objective import Penalty, Weights
 from .optimisation import run_optimisation
@@ -68,7 +69,8 @@ def summarise(raw: dict, cfg: StudyConfig, wall_s: float) -> dict:
             "table5": opt["table5"], "table6": raw["seeds"], "table7": raw["table7"], "table8": raw["cross"],
             "sensitivity_ranking": sens["ranking"],
             "sensitivity": {k: v for k, v in sens.items() if k != "cases"},
-            "optimisation": opt, "config": cfg.describe(), "step_wall_s": raw["times"], "wall_s": wall_s}
+            "optimisation": opt, "config": cfg.describe(), "step_wall_s": raw["times"], "wall_s": wall_s,
+            "params": record(EffectiveParams(cfg.params, cfg.params_label))}
 
 
 def _history_figures(raw: dict, cfg: StudyConfig) -> list:

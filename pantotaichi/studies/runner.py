@@ -15,7 +15,7 @@ import numpy as np
 from ..config import EngineConfig
 from ..ensemble import EnsembleSetup, run_ensemble
 from ..model import DESIGN_FIELDS, InstanceSpec, Timeline
-from ..params import KMH, Parameters
+from ..params import KMH, Parameters, params_hash
 
 DESIGN_VARS = ("l0", "lk", "kb", "cb")        # the optimisation vector x (paper eq 28)
 QUICK_TIMELINE = Timeline(t_end=3.6, window_start=3.2)
@@ -41,6 +41,7 @@ class StudyConfig:
     friction_seed: int = 2026
     height_seed: int = 2026
     batch_size: int = 2048              # most instances per launch (bounds memory)
+    params_label: str = "line-test"     # the preset or file ``params`` came from (for reports)
 
     def with_(self, **kw) -> "StudyConfig":
         return replace(self, **kw)
@@ -51,7 +52,8 @@ class StudyConfig:
         return {"engine": self.engine, "dt": self.engine_config.dt, "precision": self.engine_config.precision,
                 "t_end": tl.t_end, "t_run": tl.t_run, "window_start": tl.window_start, "start": tl.start,
                 "elements_per_span": self.elements_per_span, "speed_kmh": self.speed / KMH,
-                "scenario": self.scenario, "friction_seed": self.friction_seed, "height_seed": self.height_seed}
+                "scenario": self.scenario, "friction_seed": self.friction_seed, "height_seed": self.height_seed,
+                "params_label": self.params_label, "params_hash": params_hash(self.params)}
 
 
 def quick_config(engine: str = "taichi", **kw) -> StudyConfig:

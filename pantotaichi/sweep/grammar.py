@@ -1,7 +1,10 @@
 """The axis grammar of a sweep (docs/cli.md): ``NAME=a:b:n`` grids and ``NAME=v1,v2`` lists.
 
 A sweep is the cartesian product of one or more *axes*, each a list of values of one
-per-instance parameter of :class:`~pantotaichi.model.InstanceSpec`:
+per-instance parameter of :class:`~pantotaichi.model.InstanceSpec` (``speed``, ``kb``, ...)
+or of one *shared* physical parameter named ``group.field`` (``line.support_stiffness``,
+``contact.stiffness``, ...: every instance of an ensemble shares it, so each distinct value
+is its own ensemble):
 
 * ``NAME=a:b:n`` — a grid of ``n`` points from ``a`` to ``b`` inclusive (``numpy.linspace``);
 * ``NAME=v1,v2,...`` — a list (a single value is a one-point list).
@@ -16,7 +19,7 @@ import numpy as np
 from ..inputs import check_name, parse_number
 from ..model import InstanceSpec
 from ..model.scenario import SCENARIOS
-from ..params import KMH
+from ..params import KMH, Parameters, check_value, field_info, split_name
 
 # name -> (kind, unit shown to users). Kinds decide how a value is parsed.
 SWEEP_PARAMETERS = {
@@ -27,9 +30,26 @@ SWEEP_PARAMETERS = {
 }
 
 
+def is_shared(name: str) -> bool:
+    """A shared-parameter axis (``group.field``) rather than a per-instance one."""
+    return "." in name
+
+
+def axis_kind(name: str) -> tuple[str, str]:
+    """(kind, unit shown) of an axis: "float" | "int" | "str" and the user's unit."""
+    if is_shared(name):
+        group, fname = split_name(name)
+        default = getattr(getattr(Parameters(), group), fname)
+        if isinstance(default, tuple):
+            raise ValueError(f"{name} holds {len(default)} values and cannot be a sweep axis")
+        return ("int" if isinstance(default, int) else "float"), field_info(group, fname)["unit"]
+    check_name(name, SWEEP_PARAMETERS, "sweep parameter")
+    return SWEEP_PARAMETERS[name]
+
+
 def grid(name: str, start, stop, num) -> list:
     """``num`` points from ``start`` to ``stop`` inclusive (linspace), parsed for ``name``."""
-    kind = SWEEP_PARAMETERS[name][0]
+    kind = axis_kind(name)[0]
     if kind == "str":
         raise ValueError(f"{name}: a grid a:b:n needs numbers; give a list instead")
     a, b = parse_number(name, start, "float"), parse_number(name, stop, "float")
@@ -41,7 +61,7 @@ def grid(name: str, start, stop, num) -> list:
 
 def parse_axis(name: str, text: str) -> list:
     """Values of one axis from ``a:b:n`` or ``v1,v2,...`` (user units; see module doc)."""
-    check_name(name, SWEEP_PARAMETERS, "sweep parameter")
+    kind = axis_kind(name)[0]
     text = str(text).strip()
     if not text:
         raise ValueError(f"{name}: no values given")
@@ -53,7 +73,7 @@ def parse_axis(name: str, text: str) -> list:
     items = [t for t in (s.strip() for s in text.split(",")) if t]
     if not items:
         raise ValueError(f"{name}: no values given")
-    return [parse_number(name, t, SWEEP_PARAMETERS[name][0]) for t in items]
+    return [parse_number(name, t, kind) for t in items]
 
 
 def parse_assignment(text: str) -> tuple[str, str]:
@@ -66,7 +86,7 @@ def parse_assignment(text: str) -> tuple[str, str]:
 
 def axis_from_toml(name: str, value) -> list:
     """Values of one axis from a TOML entry: array, {start, stop, num}, grammar string or scalar."""
-    check_name(name, SWEEP_PARAMETERS, "sweep parameter")
+    kind = axis_kind(name)[0]
     if isinstance(value, dict):
         keys = ("start", "stop", "num")
         for k in value:
@@ -75,12 +95,12 @@ def axis_from_toml(name: str, value) -> list:
         if missing:
             raise ValueError(f"{name}: grid table needs {', '.join(keys)}; missing {', '.join(missing)}")
         return grid(name, value["start"], value["stop"], value["num"])
-    if isinstance(value, str) and SWEEP_PARAMETERS[name][0] != "str":
+    if isinstance(value, str) and kind != "str":
         return parse_axis(name, value)
     values = value if isinstance(value, list) else [value]
     if not values:
         raise ValueError(f"{name}: empty list")
-    return [parse_number(name, v, SWEEP_PARAMETERS[name][0]) for v in values]
+    return [parse_number(name, v, kind) for v in values]
 
 
 def spec_kwargs(name: str, value) -> dict:
@@ -91,6 +111,11 @@ def spec_kwargs(name: str, value) -> dict:
 def check_axis(name: str, values: list) -> None:
     """Reject impossible values one by one (InstanceSpec.validate is per field, so checking
     each axis value alone covers the whole cartesian product at the cost of its sum)."""
+    if is_shared(name):
+        group, fname = split_name(name)
+        for v in values:
+            check_value(group, fname, v, f"--set {name}")
+        return
     for v in values:
         if name == "scenario":
             check_name(v, SCENARIOS, "scenario")

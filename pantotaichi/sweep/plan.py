@@ -18,9 +18,10 @@ from ..config import BACKENDS, PRECISIONS, EngineConfig
 from ..engines import ENGINES
 from ..inputs import check_name, parse_number, read_toml
 from ..model import VARIANTS, InstanceSpec, Timeline
-from ..params import KMH, Parameters, apply_overrides
+from ..params import KMH, EffectiveParams, Parameters, apply_overrides, flat_overrides, record
+from ..params import load as load_params
 from .checks import check_plan
-from .grammar import (SWEEP_PARAMETERS, axis_from_toml, check_axis, parse_assignment, parse_axis,
+from .grammar import (axis_from_toml, axis_kind, check_axis, is_shared, parse_assignment, parse_axis,
                       parse_param_override, spec_kwargs)
 
 
@@ -132,20 +133,58 @@ def load_sweep_file(path) -> SweepFile:
 
 # ---------------------------------------------------------------- the plan
 @dataclass(frozen=True)
+class SweepBlock:
+    """The instances of a sweep that share one parameter set: one ensemble."""
+
+    index: int                 # block number (product order of the shared axes)
+    first: int                 # sweep index of its first instance
+    n_instances: int
+    shared: dict               # shared axis name → value
+    params: Parameters
+
+
+@dataclass(frozen=True)
 class SweepPlan:
-    """Everything a sweep needs: axes (name → values, user units), settings, parameters."""
+    """Everything a sweep needs: axes (name → values, user units; shared-parameter axes first),
+    settings, and the effective parameter set the shared axes start from."""
 
     axes: dict
     settings: RunSettings = field(default_factory=RunSettings)
-    params: Parameters = field(default_factory=Parameters)
+    effective: EffectiveParams = field(default_factory=EffectiveParams)
+
+    @property
+    def params(self) -> Parameters:
+        """The base parameter set (before the shared axes)."""
+        return self.effective.params
+
+    @property
+    def shared_axes(self) -> list:
+        return [n for n in self.axes if is_shared(n)]
+
+    @property
+    def instance_axes(self) -> list:
+        return [n for n in self.axes if not is_shared(n)]
 
     @property
     def n_instances(self) -> int:
         return math.prod(len(v) for v in self.axes.values())
 
+    @property
+    def n_per_block(self) -> int:
+        return math.prod(len(self.axes[n]) for n in self.instance_axes)
+
+    def blocks(self) -> Iterator[SweepBlock]:
+        """One block per distinct combination of the shared axes, in sweep order."""
+        names = self.shared_axes
+        for i, combo in enumerate(itertools.product(*(self.axes[n] for n in names))):
+            shared = dict(zip(names, combo))
+            params = apply_overrides(self.params, flat_overrides(shared), "--set") if shared else self.params
+            yield SweepBlock(i, i * self.n_per_block, self.n_per_block, shared, params)
+
     def iter_specs(self, start: int = 0) -> Iterator[InstanceSpec]:
-        """Instance specs in sweep order, lazily (a 10⁵-point sweep is never materialised)."""
-        names = list(self.axes)
+        """Instance specs of one block in sweep order, lazily (a 10⁵-point sweep is never
+        materialised); every block has the same specs."""
+        names = self.instance_axes
         combos = itertools.product(*(self.axes[n] for n in names))
         for combo in itertools.islice(combos, start, None):
             kw = {}
@@ -154,10 +193,11 @@ class SweepPlan:
             yield InstanceSpec(**kw)
 
     def describe(self) -> dict:
-        """JSON-ready description of the sweep (axes in user units, settings)."""
-        units = {n: SWEEP_PARAMETERS[n][1] for n in self.axes}
+        """JSON-ready description of the sweep (axes in user units, settings, parameters)."""
+        units = {n: axis_kind(n)[1] for n in self.axes}
         return {"axes": {n: list(v) for n, v in self.axes.items()}, "units": units,
-                "n_instances": self.n_instances, "settings": _settings_dict(self.settings)}
+                "n_instances": self.n_instances, "settings": _settings_dict(self.settings),
+                "params": record(self.effective)}
 
 
 def _settings_dict(s: RunSettings) -> dict:
@@ -165,11 +205,14 @@ def _settings_dict(s: RunSettings) -> dict:
 
 
 def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
-              param_args=()) -> SweepPlan:
-    """Merge a TOML file, ``--set`` axes, CLI settings and ``--param`` overrides; check all.
+              param_args=(), params=None) -> SweepPlan:
+    """Merge a TOML file, ``--set`` axes, CLI settings, ``--params`` and ``--param``; check all.
 
     Precedence: defaults < file < command line (a ``--set`` axis replaces the file's axis
-    of the same name; a setting given on the command line replaces the file's).
+    of the same name; a setting given on the command line replaces the file's). ``params``:
+    a preset name, a parameter file, or an :class:`EffectiveParams` (default ``line-test``).
+    Shared-parameter axes are moved before the per-instance axes: they vary slowest, so each
+    distinct parameter set is one contiguous block of instances (one ensemble).
     """
     loaded = load_sweep_file(sweep_file) if sweep_file is not None else SweepFile({}, {}, {})
     axes = dict(loaded.axes)
@@ -180,19 +223,22 @@ def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
             raise ValueError(f"--set {name} given twice; put all values in one list")
         seen.add(name)
         axes[name] = parse_axis(name, spec)
-    if not axes:
-        axes = {"speed": [InstanceSpec().speed / KMH]}
+    if not any(not is_shared(n) for n in axes):
+        axes["speed"] = [InstanceSpec().speed / KMH]
     for name, values in axes.items():
         check_axis(name, values)
+    axes = {n: axes[n] for n in sorted(axes, key=lambda n: not is_shared(n))}
     run = settings_from(settings or {}, settings_from(loaded.run))
     run.validate()
-    params = apply_overrides(Parameters(), {k: dict(v) for k, v in loaded.params.items()},
-                             Path(sweep_file).name if sweep_file is not None else "")
+    eff = params if isinstance(params, EffectiveParams) else load_params(params)
+    if loaded.params:
+        eff = eff.with_overrides({k: dict(v) for k, v in loaded.params.items()}, Path(sweep_file).name)
     cli = {}
     for text in param_args:
         section, fname, value = parse_param_override(text)
         cli.setdefault(section, {})[fname] = value
-    params = apply_overrides(params, cli, "--param")
-    plan = SweepPlan(axes, run, params)
+    if cli:
+        eff = eff.with_overrides(cli, "--param")
+    plan = SweepPlan(axes, run, eff)
     check_plan(plan)
     return plan

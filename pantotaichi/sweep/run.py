@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from ..engines.common import step_plan
 from ..ensemble import EnsembleSetup, built_chunks, iter_ensemble
 from .checks import sweep_line_spans
+from ..params import params_hash
 from .sinks import result_row
 
 
@@ -27,6 +28,7 @@ class SweepOutcome:
     n_diverged: int = 0
     n_chunks: int = 0
     interrupted: bool = False
+    interrupt: BaseException | None = None   # the KeyboardInterrupt (or subclass) that stopped it
     wall_s: float = 0.0           # [s]
     preview: list = field(default_factory=list)   # first ``preview_rows`` rows
 
@@ -42,16 +44,48 @@ def steps_per_instance(plan) -> int:
     return step_plan(plan.settings.timeline(), plan.settings.dt).n_steps
 
 
-def ensemble_setup(plan, archived: bool = False) -> EnsembleSetup:
-    """The ensemble runner's setup of a sweep (``archived``: keep histories for the archive)."""
+def ensemble_setup(plan, params, archived: bool = False) -> EnsembleSetup:
+    """The ensemble runner's setup of a block (``archived``: keep histories for the archive)."""
     s = plan.settings
     config = s.engine_config(archived) if s.engine != "reference" else None
-    return EnsembleSetup(plan.params, s.variant, s.elements_per_span, s.timeline(), s.engine, config,
-                         s.chunk_size)
+    return EnsembleSetup(params, s.variant, s.elements_per_span, s.timeline(), s.engine, config, s.chunk_size)
+
+
+def block_extra(plan, block) -> dict:
+    """What each instance of a block records beside its spec: the hash of its parameter set
+    and, in a sweep over shared parameters, the block's values of them."""
+    extra = {"params_hash": params_hash(block.params)}
+    if block.shared:
+        extra["shared"] = dict(block.shared)
+    return extra
+
+
+def run_block(plan, block, progress=None, archive=None):
+    """Run one block (one parameter set) chunk by chunk; yields the rows of each chunk.
+
+    ``progress(first_key, n, done_steps)`` per block of engine steps; ``archive``: see
+    :func:`run_sweep`.
+    """
+    setup = ensemble_setup(plan, block.params, archive is not None)
+    extra = block_extra(plan, block)
+    tick = (lambda keys, done, total: progress(block.first + keys[0], len(keys), done)) if progress else None
+    live = None
+    if archive is not None:
+        def live(keys, model):
+            return archive.chunk_sink(model, [block.first + k for k in keys], extra=extra)
+    models = built_chunks(setup, plan.iter_specs(), sweep_line_spans(plan, block.params))
+    for keys, model, results in iter_ensemble(setup, models, progress=tick, live=live):
+        keys = [block.first + k for k in keys]
+        if archive is not None:
+            for key, r in zip(keys, results):
+                r.meta.update(instance=key, key=key)
+                archive.mark_done(key, r)
+        yield [dict(result_row(key, model.specs[j], r), **block.shared, params_hash=extra["params_hash"])
+               for j, (key, r) in enumerate(zip(keys, results))]
 
 
 def run_sweep(plan, sink, progress=None, preview_rows: int = 50, archive=None) -> SweepOutcome:
-    """Run every chunk of ``plan``, streaming rows to ``sink.write(rows)``.
+    """Run every block of ``plan`` chunk by chunk, streaming rows to ``sink.write(rows)``.
 
     ``archive``: an :class:`~pantotaichi.io.mcap_io.ArchiveWriter`; histories stream into it
     as the engine produces them, and each instance is marked done after its chunk.
@@ -63,31 +97,21 @@ def run_sweep(plan, sink, progress=None, preview_rows: int = 50, archive=None) -
     out = SweepOutcome(plan.n_instances)
     n_steps = steps_per_instance(plan)
     total = plan.n_instances * n_steps
-    setup = ensemble_setup(plan, archive is not None)
-    tick = None
-    if progress is not None:
-        def tick(keys, done, _total):
-            progress(keys[0] * n_steps + len(keys) * done, total)
-    live = (lambda keys, model: archive.chunk_sink(model, list(keys))) if archive is not None else None
+    tick = (lambda first, n, done: progress(first * n_steps + n * done, total)) if progress else None
     t0 = time.perf_counter()
     try:
-        models = built_chunks(setup, plan.iter_specs(), sweep_line_spans(plan))
-        for keys, model, results in iter_ensemble(setup, models, progress=tick, live=live):
-            if archive is not None:
-                for key, r in zip(keys, results):
-                    r.meta.update(instance=key, key=key)
-                    archive.mark_done(key, r)
-            rows = [result_row(key, model.specs[j], r) for j, (key, r) in enumerate(zip(keys, results))]
-            sink.write(rows)
-            out.n_done += len(rows)
-            out.n_diverged += sum(r["status"] != "ok" for r in rows)
-            out.n_chunks += 1
-            room = preview_rows - len(out.preview)
-            if room > 0:
-                out.preview.extend(rows[:room])
-            if progress:
-                progress(out.n_done * n_steps, total)
-    except KeyboardInterrupt:
-        out.interrupted = True
+        for block in plan.blocks():
+            for rows in run_block(plan, block, tick, archive):
+                sink.write(rows)
+                out.n_done += len(rows)
+                out.n_diverged += sum(r["status"] != "ok" for r in rows)
+                out.n_chunks += 1
+                room = preview_rows - len(out.preview)
+                if room > 0:
+                    out.preview.extend(rows[:room])
+                if progress:
+                    progress(out.n_done * n_steps, total)
+    except KeyboardInterrupt as exc:
+        out.interrupted, out.interrupt = True, exc
     out.wall_s = time.perf_counter() - t0
     return out

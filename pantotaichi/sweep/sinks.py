@@ -13,17 +13,20 @@ import math
 import os
 import tempfile
 
+from pathlib import Path
+
 from ..io.jsondata import jsonable
 from ..io.paths import check_writable
-from ..params import KMH
+from ..params import KMH, to_toml
 
 SPEC_COLUMNS = ("speed_kmh", "scenario", "friction_seed", "height_seed", "l0", "lk", "kb", "cb",
                 "F0", "support_factor", "static_uplift")
 INDEX_COLUMNS = ("eta_phi", "eta_sigma", "eta_U", "max", "min", "mean", "std",
                  "pearson_pitch_diff", "xcorr_max", "xcorr_lag")
-ROW_COLUMNS = ("instance",) + SPEC_COLUMNS + ("status",) + INDEX_COLUMNS + ("divergence",)
+ROW_COLUMNS = ("instance",) + SPEC_COLUMNS + ("status",) + INDEX_COLUMNS + ("divergence", "params_hash")
 """CSV columns: units speed_kmh [km/h], l0 lk [m], kb [N/m], cb [N s/m], F0 static_uplift
-[N]; eta_phi [deg], eta_sigma max min mean std [N], eta_U [%], xcorr_lag [s]."""
+[N]; eta_phi [deg], eta_sigma max min mean std [N], eta_U [%], xcorr_lag [s]; then one
+column per shared-parameter axis (``line.support_stiffness`` ..., SI units)."""
 
 
 def result_row(instance: int, spec, result) -> dict:
@@ -63,24 +66,55 @@ class AtomicFile:
             os.unlink(self.tmp)
 
 
-class CsvSink:
-    """Rows as CSV (columns :data:`ROW_COLUMNS`; NaN written as empty)."""
+def params_path(csv_path) -> Path:
+    """The parameter file written beside a CSV: ``out.csv`` → ``out.params.toml``."""
+    p = Path(csv_path)
+    return p.with_name(p.stem + ".params.toml")
 
-    def __init__(self, path):
+
+class CsvSink:
+    """Rows as CSV (columns :data:`ROW_COLUMNS` and the shared axes; NaN written as empty),
+    and beside it the sweep's parameter set as a ready-to-use ``--params`` file (a CSV has
+    no header to hold it; each row's ``params_hash`` names its set)."""
+
+    def __init__(self, path, plan=None):
+        shared = list(plan.shared_axes) if plan is not None else []
         self.file = AtomicFile(path)
-        self.writer = csv.DictWriter(self.file.fh, fieldnames=ROW_COLUMNS, extrasaction="ignore")
+        self.params_file = None
+        try:
+            if plan is not None:
+                self.params_file = AtomicFile(params_path(path))
+                self.params_file.fh.write(_params_text(plan))
+        except BaseException:
+            self.abort()
+            raise
+        self.writer = csv.DictWriter(self.file.fh, fieldnames=ROW_COLUMNS + tuple(shared), extrasaction="ignore")
         self.writer.writeheader()
 
     def write(self, rows: list) -> None:
         for row in rows:
             self.writer.writerow({k: ("" if isinstance(v, float) and not math.isfinite(v) else v)
                                   for k, v in row.items()})
+        self.file.fh.flush()
 
     def finish(self, summary: dict) -> None:
         self.file.commit()
+        if self.params_file is not None:
+            self.params_file.commit()
 
     def abort(self) -> None:
         self.file.abort()
+        if self.params_file is not None:
+            self.params_file.abort()
+
+
+def _params_text(plan) -> str:
+    """The sweep's base parameter file, with its shared axes (if any) as a comment."""
+    text = to_toml(plan.effective)
+    if plan.shared_axes:
+        axes = "; ".join(f"{n} = {plan.axes[n]}" for n in plan.shared_axes)
+        text = f"# swept shared parameters (each row's params_hash names its set): {axes}\n" + text
+    return text + "\n"
 
 
 class JsonSink:
@@ -153,7 +187,8 @@ class ArchiveSink:
         config = s.engine_config(archived=True) if s.engine != "reference" else None
         self.writer = ArchiveWriter(path, params=plan.params, variant=s.variant, timeline=s.timeline(),
                                     engine=s.engine, config=config, elements_per_span=s.elements_per_span,
-                                    n_planned=plan.n_instances, extra={"sweep": plan.describe()})
+                                    n_planned=plan.n_instances,
+                                    extra={"sweep": plan.describe(), "params_label": plan.effective.label})
 
     def write(self, rows: list) -> None:
         """Nothing to do: the writer already holds the chunk's histories and done marks."""
