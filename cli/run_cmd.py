@@ -11,6 +11,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from pantotaichi.inputs import parse_number
 from pantotaichi.params import KMH
 
 from .common import PARAMS, err_console, guarded, interrupt_exit_code, load_params, print_json
@@ -110,7 +111,9 @@ def run(
     F0: Optional[float] = typer.Option(None, "--F0", help="spring-box preload F0 \\[N]"),
     variant: Variant = typer.Option(Variant.multibody, case_sensitive=False),
     engine: Engine = typer.Option(Engine.taichi, case_sensitive=False),
-    dt: float = typer.Option(1e-4, help="time step \\[s] (ensemble engines)"),
+    dt: str = typer.Option("1e-4", help="time step \\[s] (ensemble engines), or 'auto': the largest step "
+                                        "whose estimated index error is below --tolerance (docs/scheme.md)"),
+    tolerance: float = typer.Option(1e-3, help="relative index error allowed by --dt auto"),
     backend: str = typer.Option("cpu", help="taichi backend: cpu | gpu | cuda | vulkan | auto (falls back to cpu)"),
     precision: str = typer.Option("f64", help="taichi precision: f64 | f32"),
     t_end: float = typer.Option(5.0, help="end of the run \\[s]"),
@@ -143,12 +146,23 @@ def run(
     for path in (mcap, rrd):   # fail before any simulation (and before any file is created)
         if path is not None:
             check_writable(path)
-    config = EngineConfig(dt=dt, snapshot_every=snapshot_every, backend=backend, precision=precision)
+    auto = str(dt).strip().lower() == "auto"
+    step = 1e-4 if auto else parse_number("--dt", dt, "float")
+    config = EngineConfig(dt=step, snapshot_every=snapshot_every, backend=backend, precision=precision)
     config.validate()
     model = build_model(specs, eff.params, variant.value, elements_per_span, timeline)
+    choice = None
+    if auto and engine != Engine.reference:
+        from dataclasses import replace
+        from pantotaichi.engines.autodt import choose_time_step
+        choice = choose_time_step(model, engine.value, config, tolerance)
+        config = replace(config, dt=choice.dt)
+        err_console.print(f"dt auto: {choice.dt:g} s (estimated largest index error {100 * choice.estimated_error:.3g} %, "
+                          f"{choice.worst_index}; tolerance {100 * tolerance:g} %)", markup=False, highlight=False,
+                          soft_wrap=True)
     logger = RerunLogger(model, mode, rrd_path=rrd, keys=keys, params=eff) if mode != "none" else None
     results = _execute(model, engine.value, config, mcap, logger, deflection_every, eff.label)
-    _report(results, logger, mcap, json_out, eff)
+    _report(results, logger, mcap, json_out, eff, choice)
 
 
 def _execute(model, engine, config, mcap, logger, deflection_every, params_label=None):
@@ -171,13 +185,14 @@ def _execute(model, engine, config, mcap, logger, deflection_every, params_label
     return results
 
 
-def _report(results, logger, mcap, json_out: bool, eff) -> None:
+def _report(results, logger, mcap, json_out: bool, eff, choice=None) -> None:
     from pantotaichi.params import record
     files = {"mcap": str(mcap) if mcap else None,
              "rrd": str(logger.rrd_path) if logger is not None and logger.rrd_path else None,
              "grpc": logger.url if logger is not None else None}
     if json_out:
-        print_json({"instances": [result_json(r) for r in results], "files": files, "params": record(eff)})
+        print_json({"instances": [result_json(r) for r in results], "files": files, "params": record(eff),
+                    "dt_choice": choice.as_dict() if choice is not None else None})
     else:
         print_indices(results, "pantotaichi run")
     for name, value in files.items():

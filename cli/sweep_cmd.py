@@ -43,14 +43,24 @@ def _open_sinks(plan, csv_path, json_path, json_stdout, mcap_path):
     return sinks
 
 
-def _run_with_progress(plan, sinks, show: bool, preview_rows: int):
+def _run(plan, sinks, show: bool, preview_rows: int):
+    """Run the sweep here or on a Dask cluster (``--executor``), with the progress bar."""
+    if plan.settings.executor != "dask":
+        return _run_with_progress(plan, sinks, show, preview_rows, None)
+    from pantotaichi.sweep.dask_run import DaskExecutor
+    s = plan.settings
+    with DaskExecutor(scheduler=s.scheduler, n_workers=s.workers) as executor:
+        return _run_with_progress(plan, sinks, show, preview_rows, executor)
+
+
+def _run_with_progress(plan, sinks, show: bool, preview_rows: int, executor):
     """Run the sweep with a rich progress bar on stderr, advanced per block of steps."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
     from pantotaichi.sweep.sinks import ArchiveSink
     from pantotaichi.sweep.run import run_sweep
     archive = next((s.writer for s in sinks.items if isinstance(s, ArchiveSink)), None)
     if not show:
-        return run_sweep(plan, sinks, None, preview_rows, archive)
+        return run_sweep(plan, sinks, None, preview_rows, archive, executor)
     columns = (TextColumn(f"sweep {plan.n_instances} instances"), BarColumn(),
                TextColumn("{task.percentage:>5.1f} %"), TimeElapsedColumn(), TextColumn("ETA"),
                TimeRemainingColumn())
@@ -60,7 +70,7 @@ def _run_with_progress(plan, sinks, show: bool, preview_rows: int):
         def tick(done, total):
             bar.update(task, completed=done, total=total)
 
-        return run_sweep(plan, sinks, tick, preview_rows, archive)
+        return run_sweep(plan, sinks, tick, preview_rows, archive, executor)
 
 
 def _print_table(plan, outcome) -> None:
@@ -109,7 +119,9 @@ def sweep(
     engine: Optional[str] = typer.Option(None, help="taichi | numpy | reference \\[default: taichi]"),
     backend: Optional[str] = typer.Option(None, help="taichi backend: cpu | gpu | cuda | vulkan | auto"),
     precision: Optional[str] = typer.Option(None, help="f64 | f32 (f32: taichi only)"),
-    dt: Optional[float] = typer.Option(None, help="time step \\[s], must divide 1 ms \\[default: 1e-4]"),
+    dt: Optional[str] = typer.Option(None, help="time step \\[s], must divide 1 ms, or 'auto' (by accuracy, "
+                                                "--tolerance; docs/scheme.md) \\[default: 1e-4]"),
+    tolerance: Optional[float] = typer.Option(None, help="relative index error allowed by --dt auto \\[default: 1e-3]"),
     elements_per_span: Optional[int] = typer.Option(None, help="beam elements per 8 m span \\[default: 4]"),
     t_end: Optional[float] = typer.Option(None, help="end of the run \\[s] (running starts at 3 s) \\[default: 5]"),
     window_start: Optional[float] = typer.Option(None, help="statistics window start \\[s] "
@@ -117,6 +129,11 @@ def sweep(
     start: Optional[str] = typer.Option(None, help="static | raise \\[default: static]"),
     variant: Optional[str] = typer.Option(None, help="multibody | lumped \\[default: multibody]"),
     chunk_size: Optional[int] = typer.Option(None, help="instances per chunk (bounds memory) \\[default: 256]"),
+    executor: Optional[str] = typer.Option(None, help="local | dask: run the chunks here or on a Dask cluster "
+                                                      "\\[default: local]"),
+    scheduler: Optional[str] = typer.Option(None, help="Dask scheduler address (tcp://HOST:8786); "
+                                                       "default: a LocalCluster on this machine"),
+    workers: Optional[int] = typer.Option(None, help="worker processes of the LocalCluster \\[default: 2]"),
     csv: Optional[Path] = typer.Option(None, "--csv", help="write one CSV row per instance"),
     json_out: Optional[Path] = typer.Option(None, "--json-out", help="write a JSON document"),
     json_stdout: bool = typer.Option(False, "--json", help="print the JSON document on stdout (no table)"),
@@ -127,13 +144,19 @@ def sweep(
 ):
     """Run an ensemble sweep; print indices per instance, write CSV/JSON."""
     from pantotaichi.sweep import make_plan
-    settings = {"engine": engine, "backend": backend, "precision": precision, "dt": dt,
+    settings = {"engine": engine, "backend": backend, "precision": precision, "dt": dt, "tolerance": tolerance,
                 "elements_per_span": elements_per_span, "t_end": t_end, "window_start": window_start,
-                "start": start, "variant": variant, "chunk_size": chunk_size}
+                "start": start, "variant": variant, "chunk_size": chunk_size, "executor": executor,
+                "scheduler": scheduler, "workers": workers}
     plan = make_plan(set_, file, settings, param, params_spec)
+    if plan.dt_choice:
+        c = plan.dt_choice
+        err_console.print(f"dt auto: {c['dt']:g} s (estimated largest index error {100 * c['estimated_error']:.3g} %, "
+                          f"{c['worst_index']}; tolerance {100 * c['tolerance']:g} %)", markup=False, highlight=False,
+                          soft_wrap=True)
     sinks = _open_sinks(plan, csv, json_out, json_stdout, mcap)
     try:
-        outcome = _run_with_progress(plan, sinks, progress, rows)
+        outcome = _run(plan, sinks, progress, rows)
     except BaseException:
         sinks.abort()
         raise

@@ -168,3 +168,7 @@ def test_usage_errors_are_one_line_through_the_entry_point():
         lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
         assert len(lines) == 1 and lines[0].startswith("error:"), (args, p.stderr)
         assert "Traceback" not in p.stderr and "╭" not in p.stderr
+
+
+def test_unknown_executor(tmp_path):
+    run_bad(tmp_path, ["--set", "kb=3000", *SHORT, "--executor", "dusk"], "unknown executor 'dusk' (did you mean 'dask'?)")

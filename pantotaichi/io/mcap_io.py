@@ -223,11 +223,12 @@ class ArchiveWriter:
                                data=_dumps(msg).encode(), publish_time=ns)
         self.done[int(key)] = result.status
 
-    def write_result(self, key: int, result, node_x=None, decimate: bool = True) -> None:
-        """A whole finished result: instance metadata, histories, snapshots, done mark."""
+    def write_result(self, key: int, result, node_x=None, decimate: bool = True, extra=None) -> None:
+        """A whole finished result: instance metadata (``extra`` added), histories, snapshots,
+        done mark."""
         k = result.strip_force.shape[1]
         spec = result.meta.get("spec", {})
-        self.add_instance(int(key), spec, result.node_x if node_x is None else node_x, k)
+        self.add_instance(int(key), spec, result.node_x if node_x is None else node_x, k, extra)
         if result.status == "ok":
             self.write_histories(key, result.t, {c: getattr(result, c) for c in cdr.ARRAY_FIELDS + ("pitch",)}, k)
             step = self.deflection_every if decimate else 1

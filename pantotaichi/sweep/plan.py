@@ -25,6 +25,9 @@ from .grammar import (axis_from_toml, axis_kind, check_axis, is_shared, parse_as
                       parse_param_override, spec_kwargs)
 
 
+EXECUTORS = ("local", "dask")
+
+
 @dataclass(frozen=True)
 class RunSettings:
     """Solver and protocol settings of a sweep (CLI options or the TOML ``[run]`` table)."""
@@ -33,12 +36,17 @@ class RunSettings:
     backend: str = "cpu"
     precision: str = "f64"
     dt: float = 1e-4                 # time step [s]
+    dt_auto: bool = False            # choose dt by accuracy (engines.autodt): ``--dt auto``
+    tolerance: float = 1e-3          # relative index error allowed by dt_auto
     t_end: float = 5.0               # end of the run [s]
     window_start: float | None = None  # statistics window start [s]; None: min(3.2, mid-run)
     start: str = "static"            # "static" | "raise" (Timeline.start)
     elements_per_span: int = 4
     variant: str = "multibody"
     chunk_size: int = 256            # instances per build_model + simulate call
+    executor: str = "local"          # "local" | "dask" (docs/distributed.md)
+    scheduler: str | None = None     # Dask scheduler address; None: a LocalCluster here
+    workers: int = 2                 # LocalCluster worker processes
 
     def timeline(self) -> Timeline:
         """The run protocol; a default window start that fits short runs (docs/cli.md)."""
@@ -73,6 +81,11 @@ class RunSettings:
             raise ValueError(f"elements_per_span must be ≥ 1, got {self.elements_per_span}")
         if self.chunk_size < 1:
             raise ValueError(f"chunk_size must be ≥ 1, got {self.chunk_size}")
+        check_name(self.executor, EXECUTORS, "executor")
+        if not 0 < self.tolerance < 1:
+            raise ValueError(f"tolerance must be in (0, 1), got {self.tolerance:g}")
+        if self.workers < 1:
+            raise ValueError(f"workers must be ≥ 1, got {self.workers}")
         tl = self.timeline()
         try:
             tl.validate()
@@ -92,14 +105,19 @@ def settings_from(mapping: dict, base: RunSettings | None = None) -> RunSettings
         check_name(key, _SETTING_TYPES, "run setting")
         if value is None:
             continue
+        if key == "dt" and str(value).strip().lower() == "auto":
+            kw["dt_auto"] = True
+            continue
         kind = _SETTING_TYPES[key]
         try:
-            if "int" in kind:
+            if "bool" in kind:
+                kw[key] = str(value).strip().lower() in ("1", "true", "yes")
+            elif "int" in kind:
                 kw[key] = parse_number(key, value, "int")
             elif "float" in kind:
                 kw[key] = parse_number(key, value, "float")
             else:
-                kw[key] = str(value).strip().lower() if key != "variant" else str(value).strip()
+                kw[key] = str(value).strip() if key in ("variant", "scheduler") else str(value).strip().lower()
         except ValueError as exc:
             raise ValueError(f"run setting {exc}") from None
     return replace(base, **kw)
@@ -151,6 +169,7 @@ class SweepPlan:
     axes: dict
     settings: RunSettings = field(default_factory=RunSettings)
     effective: EffectiveParams = field(default_factory=EffectiveParams)
+    dt_choice: dict | None = None    # what --dt auto chose and why (engines.autodt.StepChoice)
 
     @property
     def params(self) -> Parameters:
@@ -197,7 +216,7 @@ class SweepPlan:
         units = {n: axis_kind(n)[1] for n in self.axes}
         return {"axes": {n: list(v) for n, v in self.axes.items()}, "units": units,
                 "n_instances": self.n_instances, "settings": _settings_dict(self.settings),
-                "params": record(self.effective)}
+                "params": record(self.effective), "dt_choice": self.dt_choice}
 
 
 def _settings_dict(s: RunSettings) -> dict:
@@ -240,5 +259,20 @@ def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
     if cli:
         eff = eff.with_overrides(cli, "--param")
     plan = SweepPlan(axes, run, eff)
+    if run.dt_auto and run.engine != "reference":
+        plan = choose_dt(plan)
     check_plan(plan)
     return plan
+
+
+def choose_dt(plan) -> SweepPlan:
+    """``--dt auto``: the step :func:`~pantotaichi.engines.autodt.choose_time_step` picks on the
+    sweep's corner instances (of its first corner block), recorded in the plan."""
+    from ..engines.autodt import choose_time_step
+    from .checks import corner_blocks, probe_model
+    s = plan.settings
+    config = s.engine_config()
+    choices = [choose_time_step(probe_model(plan, b.params), s.engine, config, s.tolerance)
+               for b in corner_blocks(plan)]
+    best = min(choices, key=lambda c: c.dt)
+    return replace(plan, settings=replace(s, dt=best.dt), dt_choice=best.as_dict())

@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 
 from ..engines.common import step_plan
 from ..ensemble import EnsembleSetup, built_chunks, iter_ensemble
-from .checks import sweep_line_spans
 from ..params import params_hash
+from .checks import sweep_line_spans
 from .sinks import result_row
 
 
@@ -44,9 +44,9 @@ def steps_per_instance(plan) -> int:
     return step_plan(plan.settings.timeline(), plan.settings.dt).n_steps
 
 
-def ensemble_setup(plan, params, archived: bool = False) -> EnsembleSetup:
-    """The ensemble runner's setup of a block (``archived``: keep histories for the archive)."""
-    s = plan.settings
+def ensemble_setup(s, params, archived: bool = False) -> EnsembleSetup:
+    """The ensemble runner's setup of a block with run settings ``s`` (``archived``: keep
+    histories for the archive)."""
     config = s.engine_config(archived) if s.engine != "reference" else None
     return EnsembleSetup(params, s.variant, s.elements_per_span, s.timeline(), s.engine, config, s.chunk_size)
 
@@ -66,7 +66,7 @@ def run_block(plan, block, progress=None, archive=None):
     ``progress(first_key, n, done_steps)`` per block of engine steps; ``archive``: see
     :func:`run_sweep`.
     """
-    setup = ensemble_setup(plan, block.params, archive is not None)
+    setup = ensemble_setup(plan.settings, block.params, archive is not None)
     extra = block_extra(plan, block)
     tick = (lambda keys, done, total: progress(block.first + keys[0], len(keys), done)) if progress else None
     live = None
@@ -80,13 +80,31 @@ def run_block(plan, block, progress=None, archive=None):
             for key, r in zip(keys, results):
                 r.meta.update(instance=key, key=key)
                 archive.mark_done(key, r)
-        yield [dict(result_row(key, model.specs[j], r), **block.shared, params_hash=extra["params_hash"])
-               for j, (key, r) in enumerate(zip(keys, results))]
+        yield chunk_rows(block, keys, model.specs, results, extra)
 
 
-def run_sweep(plan, sink, progress=None, preview_rows: int = 50, archive=None) -> SweepOutcome:
+def chunk_rows(block, keys, specs, results, extra) -> list:
+    """The output rows of a finished chunk: resolved spec, indices, shared values, hash."""
+    return [dict(result_row(key, spec, r), **block.shared, params_hash=extra["params_hash"])
+            for key, spec, r in zip(keys, specs, results)]
+
+
+def record_chunk(out: SweepOutcome, sink, rows: list, preview_rows: int) -> None:
+    """Hand a finished chunk's rows to the sink and count them in the outcome."""
+    sink.write(rows)
+    out.n_done += len(rows)
+    out.n_diverged += sum(r["status"] != "ok" for r in rows)
+    out.n_chunks += 1
+    room = preview_rows - len(out.preview)
+    if room > 0:
+        out.preview.extend(rows[:room])
+
+
+def run_sweep(plan, sink, progress=None, preview_rows: int = 50, archive=None, executor=None) -> SweepOutcome:
     """Run every block of ``plan`` chunk by chunk, streaming rows to ``sink.write(rows)``.
 
+    ``executor``: None runs here; a :class:`~pantotaichi.sweep.dask_run.DaskExecutor` (entered)
+    runs the chunks on a Dask cluster with the same outputs, in the same order.
     ``archive``: an :class:`~pantotaichi.io.mcap_io.ArchiveWriter`; histories stream into it
     as the engine produces them, and each instance is marked done after its chunk.
     ``progress(done, total)`` is called per block of engine steps with counts of
@@ -94,6 +112,8 @@ def run_sweep(plan, sink, progress=None, preview_rows: int = 50, archive=None) -
     KeyboardInterrupt ends the sweep after the last finished chunk: the outcome says
     ``interrupted`` and the caller decides what to keep.
     """
+    if executor is not None:
+        return executor.run(plan, sink, progress, preview_rows, archive)
     out = SweepOutcome(plan.n_instances)
     n_steps = steps_per_instance(plan)
     total = plan.n_instances * n_steps
@@ -102,13 +122,7 @@ def run_sweep(plan, sink, progress=None, preview_rows: int = 50, archive=None) -
     try:
         for block in plan.blocks():
             for rows in run_block(plan, block, tick, archive):
-                sink.write(rows)
-                out.n_done += len(rows)
-                out.n_diverged += sum(r["status"] != "ok" for r in rows)
-                out.n_chunks += 1
-                room = preview_rows - len(out.preview)
-                if room > 0:
-                    out.preview.extend(rows[:room])
+                record_chunk(out, sink, rows, preview_rows)
                 if progress:
                     progress(out.n_done * n_steps, total)
     except KeyboardInterrupt as exc:

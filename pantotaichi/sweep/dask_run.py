@@ -1,0 +1,122 @@
+"""Sweeps on a Dask cluster (docs/distributed.md): chunks as tasks, results back in order.
+
+The client walks the plan's blocks and chunks lazily (as the local runner does) and submits
+one task per chunk: the chunk's specs, its block's parameter set, the line length of the
+block and the run settings — all small, picklable values. A worker builds the chunk's model
+and simulates it with the same code as a local sweep (:func:`simulate_chunk`); Taichi is
+initialised once per worker process (``engines.taichi_engine.init_backend`` keeps its state
+per process). Results come back to the client, which writes them **in instance order** to
+the same sinks (CSV, JSON, MCAP) as a local sweep; at most ``window`` chunks are in flight,
+so the client's memory is bounded by the window.
+
+A worker that dies mid-task loses nothing that was finished: finished chunks are already
+on the client (and in the files); the scheduler reruns the lost task on another worker
+(``allowed-failures``), and its rows are written when it completes, still in order. Ctrl-C
+or SIGTERM cancel the tasks in flight; the finished chunks are kept, as locally.
+"""
+from __future__ import annotations
+
+import collections
+import os
+import time
+from dataclasses import dataclass, field
+from typing import Optional
+
+from ..engines import simulate
+from ..ensemble import chunks
+from ..model import build_model
+from .checks import sweep_line_spans
+from .run import SweepOutcome, block_extra, chunk_rows, ensemble_setup, record_chunk, steps_per_instance
+
+
+def simulate_chunk(settings, params, specs, n_spans: int, archived: bool):
+    """One chunk on a worker: (resolved specs, results), by the local sweep's own setup."""
+    setup = ensemble_setup(settings, params, archived)
+    model = build_model(specs, params, setup.variant, setup.elements_per_span, setup.timeline, n_spans=n_spans)
+    return model.specs, simulate(model, engine=setup.engine, config=setup.config)
+
+
+@dataclass
+class DaskExecutor:
+    """Runs a sweep's chunks on a Dask cluster: ``scheduler`` (an address such as
+    ``tcp://host:8786``) or, when None, a ``distributed.LocalCluster`` of ``n_workers``
+    single-threaded worker processes on this machine; or an existing ``client``."""
+
+    scheduler: Optional[str] = None
+    n_workers: int = 2
+    window: Optional[int] = None        # chunks in flight (default: 2 per worker)
+    client: object = None
+    _own: list = field(default_factory=list)
+
+    def __enter__(self) -> "DaskExecutor":
+        if self.client is None:
+            try:
+                from distributed import Client, LocalCluster
+            except ImportError:
+                raise ValueError("the dask executor needs dask and distributed: "
+                                 "pip install 'pantotaichi[dask]'") from None
+            if self.scheduler:
+                self.client = Client(self.scheduler, timeout="30s")
+            else:
+                # one task per worker at a time; the worker's Taichi kernels share the cores
+                threads = max(1, (os.cpu_count() or 1) // self.n_workers)
+                cluster = LocalCluster(n_workers=self.n_workers, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, env={"TI_CPU_MAX_NUM_THREADS": str(threads)})
+                self._own.append(cluster)
+                self.client = Client(cluster)
+            self._own.insert(0, self.client)
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        for obj in self._own:
+            obj.close()
+        self._own.clear()
+        return False
+
+    def n_slots(self) -> int:
+        workers = self.client.scheduler_info().get("workers", {})
+        return max(1, sum(int(w.get("nthreads", 1)) for w in workers.values()))
+
+    def run(self, plan, sink, progress=None, preview_rows: int = 50, archive=None) -> SweepOutcome:
+        """The sweep's chunks as tasks; rows (and archive entries) written in instance order."""
+        out = SweepOutcome(plan.n_instances)
+        n_steps = steps_per_instance(plan)
+        total = plan.n_instances * n_steps
+        window = self.window or 2 * self.n_slots()
+        pending = collections.deque()
+        t0 = time.perf_counter()
+
+        def finish_one():
+            block, keys, extra, fut = pending.popleft()
+            specs, results = fut.result()
+            _write(archive, keys, results, extra)
+            record_chunk(out, sink, chunk_rows(block, keys, specs, results, extra), preview_rows)
+            if progress:
+                progress(out.n_done * n_steps, total)
+
+        try:
+            for block in plan.blocks():
+                extra = block_extra(plan, block)
+                spans = sweep_line_spans(plan, block.params)
+                for first, specs in chunks(plan.iter_specs(), plan.settings.chunk_size):
+                    keys = list(range(block.first + first, block.first + first + len(specs)))
+                    fut = self.client.submit(simulate_chunk, plan.settings, block.params, specs, spans,
+                                             archive is not None, pure=False, retries=2)
+                    pending.append((block, keys, extra, fut))
+                    while len(pending) >= window:
+                        finish_one()
+            while pending:
+                finish_one()
+        except KeyboardInterrupt as exc:
+            out.interrupted, out.interrupt = True, exc
+            self.client.cancel([p[-1] for p in pending])
+        out.wall_s = time.perf_counter() - t0
+        return out
+
+
+def _write(archive, keys, results, extra) -> None:
+    """Archive a chunk's finished results (histories, snapshots, done marks) by key."""
+    for key, r in zip(keys, results):
+        r.meta.update(instance=key, key=key)
+        if archive is not None:
+            archive.write_result(key, r, extra=extra)
