@@ -1,4 +1,6 @@
 """Report helpers: relative differences beside the paper and the computed directions."""
+import pytest
+
 from pantotaichi.studies import paper_data as pd
 from pantotaichi.studies.report import directions_md, rel_diff, table2_md
 
@@ -35,3 +37,21 @@ def test_directions_flag_sign_changes():
     assert "| optimisation lowers η_φ [deg] | yes |" in good
     assert "| optimisation lowers η_φ [deg] | **no** |" in bad
     assert "| r_lk has the paper's sign (-0.300) | yes |" in good
+
+
+def test_directions_of_the_committed_report():
+    """The 28 direction statements of the paper, counted on the committed report
+    (docs/report/summary.json, line-test preset): 22 hold; the six that fail are the ones
+    docs/studies.md names."""
+    import json
+    from pathlib import Path
+    from pantotaichi.studies.directions import directions
+    summary = json.loads((Path(__file__).resolve().parents[1] / "docs/report/summary.json").read_text())
+    d = directions(summary)
+    assert d["total"] == 28 and d["held"] == 22
+    failing = {s["text"] for s in d["statements"] if not s["holds"]}
+    assert failing == {"adverse raises the max force", "kb ranks first for η_σ [N]", "kb ranks first for η_U [%]",
+                       "trend of η_σ [N] in cb has sign -1", "trend of η_U [%] in cb has sign -1",
+                       "r_cb has the paper's sign (+0.050)"}
+    adverse_std = d["statements"][0]
+    assert adverse_std["text"] == "adverse raises the force std" and adverse_std["paper"] == pytest.approx(25.66, abs=0.01)

@@ -9,10 +9,8 @@ from __future__ import annotations
 import math
 
 from . import paper_data as pd
+from .directions import NAMES, directions
 from .objective import INDEX_KEYS
-
-NAMES = {"eta_phi": "η_φ [deg]", "eta_sigma": "η_σ [N]", "eta_U": "η_U [%]"}
-
 
 def rel_diff(ours, paper) -> str:
     if ours is None or paper is None or not math.isfinite(ours):
@@ -123,29 +121,16 @@ def robustness_md(rob: dict, t7: dict, t8: dict) -> list:
 
 
 def directions_md(summary: dict) -> list:
-    """Where the sign of an effect differs from the paper's (computed)."""
-    checks = []
-    t2 = summary["table2"]
-    checks.append(("adverse raises the force std", t2["adverse"]["std"] > t2["baseline"]["std"]))
-    checks.append(("adverse raises the max force", t2["adverse"]["max"] > t2["baseline"]["max"]))
-    for k in INDEX_KEYS:
-        checks.append((f"optimisation lowers {NAMES[k]}", summary["table5"]["improvement_pct"][k] > 0))
-        for c in summary["table8"]:
-            checks.append((f"{c}: optimised design lowers {NAMES[k]}", summary["table8"][c][k]["change_pct"] < 0))
-    for k, p in pd.SENSITIVITY_RANKING.items():
-        checks.append((f"{p} ranks first for {NAMES[k]}", summary["sensitivity_ranking"][k][0] == p))
-    for (p, k), sign in pd.SENSITIVITY_SIGNS.items():
-        ours = summary["sensitivity"]["trend"][p][k]
-        checks.append((f"trend of {NAMES[k]} in {p} has sign {sign:+d}", ours * sign > 0))
-    pear = summary["table5"].get("pearson_pitch_diff_before")
-    if pear is not None:
-        checks.append(("φ4 and F1 − F2 anti-correlated before optimisation (Pearson < 0)", pear < 0))
-    for k, paper_r in pd.TABLE4["r"].items():
-        ours = summary["table4"]["r"][k]
-        same = (ours == 0 and paper_r == 0) or ours * paper_r > 0
-        checks.append((f"r_{k} has the paper's sign ({paper_r:+.3f})", same))
-    rows = [[name, "yes" if ok else "**no**"] for name, ok in checks]
-    return ["## Directions vs the paper", ""] + _table(["statement (paper's direction)", "holds here"], rows)
+    """Where the sign of an effect differs from the paper's (computed, ``directions.py``)."""
+    d = directions(summary)
+    rows = [[s["text"], "yes" if s["holds"] else "**no**", _fmt_value(s["ours"]), _fmt_value(s["paper"])]
+            for s in d["statements"]]
+    return ["## Directions vs the paper", "", f"{d['held']} of the paper's {d['total']} direction statements hold.",
+            ""] + _table(["statement (paper's direction)", "holds here", "ours", "paper"], rows)
+
+
+def _fmt_value(v) -> str:
+    return v if isinstance(v, str) else _f(v, "+.3g")
 
 
 def write_report(summary: dict, figures: dict, path) -> str:

@@ -15,6 +15,7 @@ from pathlib import Path
 from ..io.jsondata import jsonable
 from ..params import EffectiveParams, record
 from . import figures_histories as fh, figures_studies as fs
+from .directions import directions
 from .objective import Penalty, Weights
 from .optimisation import run_optimisation
 from .report import write_report
@@ -62,7 +63,7 @@ def summarise(raw: dict, cfg: StudyConfig, wall_s: float) -> dict:
     opt = raw["optimisation"]["summary"]
     t2 = raw["response"]["table2"]
     sens = raw["sensitivity"]
-    return {"table2": {c: {k: t2[c][k] for k in ("max", "min", "mean", "std")} for c in ("baseline", "adverse")},
+    out = {"table2": {c: {k: t2[c][k] for k in ("max", "min", "mean", "std")} for c in ("baseline", "adverse")},
             "table3": raw["convergence"],
             "table4": {"r": opt["r"], "baseline": {k: v["baseline"] for k, v in opt["table4"].items()},
                        "optimised": {k: v["optimised"] for k, v in opt["table4"].items()}},
@@ -71,6 +72,8 @@ def summarise(raw: dict, cfg: StudyConfig, wall_s: float) -> dict:
             "sensitivity": {k: v for k, v in sens.items() if k != "cases"},
             "optimisation": opt, "config": cfg.describe(), "step_wall_s": raw["times"], "wall_s": wall_s,
             "params": record(EffectiveParams(cfg.params, cfg.params_label))}
+    out["directions"] = directions(out)
+    return out
 
 
 def _history_figures(raw: dict, cfg: StudyConfig) -> list:
