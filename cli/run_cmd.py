@@ -30,11 +30,6 @@ class Engine(str, Enum):
     reference = "reference"
 
 
-class Scenario(str, Enum):
-    baseline = "baseline"
-    adverse = "adverse"
-
-
 class Variant(str, Enum):
     multibody = "multibody"
     lumped = "lumped"
@@ -49,7 +44,8 @@ def build_specs(speeds_kmh, scenario, friction_seeds, height_seeds, design) -> l
     """One InstanceSpec per (speed, friction seed, height seed) combination; every value is
     checked against its valid range first, the error naming its option."""
     from pantotaichi.model import InstanceSpec
-    options = [("speed", v * KMH) for v in speeds_kmh] + [("friction_seed", v) for v in friction_seeds]
+    options = [("scenario", scenario)] + [("speed", v * KMH) for v in speeds_kmh]
+    options += [("friction_seed", v) for v in friction_seeds]
     options += [("height_seed", v) for v in height_seeds] + list(design.items())
     for name, value in options:
         try:
@@ -101,7 +97,8 @@ def _with_progress(func):
 @guarded
 def run(
     speed: List[float] = typer.Option([120.0], help="running speed \\[km/h]; repeat for several instances"),
-    scenario: Scenario = typer.Option(Scenario.baseline, case_sensitive=False, help="baseline | adverse (SPEC §3)"),
+    scenario: str = typer.Option("baseline", help="baseline | adverse (SPEC §3) | adverse components joined by +: "
+                                                  "friction, heights, stiffness"),
     friction_seed: List[int] = typer.Option([2026], help="friction field seed; repeatable"),
     height_seed: List[int] = typer.Option([2026], help="support-height seed; repeatable"),
     l0: Optional[float] = typer.Option(None, help="strip half-spacing l0 \\[m]"),
@@ -136,7 +133,7 @@ def run(
     from pantotaichi.model import Timeline, build_model
     eff = load_params(params_spec)
     design = {k: v for k, v in dict(l0=l0, lk=lk, kb=kb, cb=cb, F0=F0).items() if v is not None}
-    specs = build_specs(speed, scenario.value, friction_seed, height_seed, design)
+    specs = build_specs(speed, scenario.strip().lower(), friction_seed, height_seed, design)
     timeline = Timeline(t_end=t_end, window_start=window_start, start=start.value)
     timeline.validate()
     mode = Viewer.save.value if rrd is not None and viewer == Viewer.none else viewer.value

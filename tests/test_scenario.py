@@ -99,3 +99,24 @@ def test_model_carries_the_scenario():
     h = scenario.support_heights("adverse", model.line.support_x, SP, 2026,
                                  model.params.line.height_irregularity)
     assert np.array_equal(model.support_heights[0], h)
+
+
+def test_second_irregularity_band_is_centred_on_its_wavelength():
+    """Band 2 (long-wave installation error, issue 12): unit-RMS band-pass field scaled to its
+    RMS, its spectrum peaking at the centre wavelength; off (zero) by default, so the
+    line-test profile is band 1 alone."""
+    from dataclasses import replace
+    from pantotaichi.params import LineParams
+    lp = replace(LineParams(), wire_irregularity_rms=0.0, wire_irregularity2_rms=3e-3,
+                 wire_irregularity2_wavelength=12.0, wire_irregularity2_correlation=16.0)
+    r = scenario.wire_profile(scenario.FIELD_LENGTH, 0.25, lp, 2026)
+    assert np.sqrt(np.mean(r**2)) == pytest.approx(3e-3, rel=0.02)   # normalised to its RMS (sample mean removed)
+    spec = np.abs(np.fft.rfft(r - r.mean())) ** 2
+    freq = np.fft.rfftfreq(len(r), 0.25)                              # [1/m]
+    smooth = np.convolve(spec, np.ones(9) / 9, mode="same")
+    peak = freq[1:][np.argmax(smooth[1:])]
+    assert 1 / peak == pytest.approx(12.0, rel=0.25)   # a 256 m field resolves 1/λ to ±1/256 per bin
+    base = LineParams()
+    assert np.array_equal(scenario.wire_profile(100.0, 0.25, base, 7),
+                          scenario.wire_irregularity(100.0, 0.25, base.wire_irregularity_rms,
+                                                     base.wire_irregularity_correlation, 7))

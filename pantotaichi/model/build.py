@@ -115,10 +115,8 @@ def build_model(specs, params: Parameters | None = None, variant: str = "multibo
                         for s in specs])
     mu = np.array([scenario.friction_samples(s.scenario, mesh.length, params.friction, s.friction_seed)
                    for s in specs])
-    lp = params.line
-    rough = np.array([scenario.wire_irregularity(mesh.length, params.friction.sample_spacing,
-                                                 lp.wire_irregularity_rms, lp.wire_irregularity_correlation,
-                                                 s.height_seed) for s in specs])
+    rough = np.array([scenario.wire_profile(mesh.length, params.friction.sample_spacing, params.line, s.height_seed)
+                      for s in specs])
     qc0 = _static_profiles(mesh, factor, heights)
     if variant == "multibody":
         body = multibody.build_multibody(params.pantograph)

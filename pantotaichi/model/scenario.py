@@ -24,7 +24,31 @@ FIELD_LENGTH = 256.0
 to the line, so an instance's fields do not depend on the line length of its ensemble
 (which follows the fastest instance)."""
 WIRE_STREAM = 4
+WIRE2_STREAM = 5
 SCENARIOS = ("baseline", "adverse")
+COMPONENTS = ("friction", "heights", "stiffness")
+"""The three parts of the adverse scenario (SPEC §3), which can be switched on one by one:
+``friction`` (the random friction field instead of the constant baseline μ), ``heights``
+(the support reference-height deviations Δh_i), ``stiffness`` (the support-stiffness factor
+α_s). A scenario name is ``baseline``, ``adverse`` (all three) or components joined by ``+``
+(``friction+heights``): the fluctuation budget (``studies.budget``) switches them apart."""
+
+
+def components(scenario: str) -> frozenset:
+    """The adverse components a scenario name switches on (one-line error if unknown)."""
+    if scenario == "baseline":
+        return frozenset()
+    if scenario == "adverse":
+        return frozenset(COMPONENTS)
+    parts = [p.strip() for p in str(scenario).split("+")]
+    bad = [p for p in parts if p not in COMPONENTS]
+    if bad or not parts:
+        from ..inputs import did_you_mean
+        hint = did_you_mean(str(scenario), SCENARIOS + COMPONENTS)
+        if hint.startswith(";"):
+            hint = f"; choose from {', '.join(SCENARIOS)} or components {', '.join(COMPONENTS)} joined by '+'"
+        raise ValueError(f"unknown scenario {scenario!r}{hint}")
+    return frozenset(parts)
 
 
 def rng_for(seed: int, stream: int) -> np.random.Generator:
@@ -33,13 +57,20 @@ def rng_for(seed: int, stream: int) -> np.random.Generator:
 
 
 def correlated_field(n_samples: int, spacing: float, correlation_length: float, seed: int,
-                     stream: int = FRICTION_STREAM, normalise: str = "max") -> np.ndarray:
+                     stream: int = FRICTION_STREAM, normalise: str = "max", wavelength: float = 0.0) -> np.ndarray:
     """Correlated Gaussian field, shape (n_samples,): max|η| = 1 (``normalise="max"``) or
-    unit sample RMS (``"rms"``)."""
+    unit sample RMS (``"rms"``).
+
+    ``wavelength`` λ_c > 0 modulates the Gaussian kernel by cos(2π x/λ_c): a band-pass field
+    whose spectrum is centred on the wavenumber 2π/λ_c with the Gaussian's width (correlation
+    ≈ exp(−Δs²/(2ℓ²))·cos(2πΔs/λ_c) for λ_c ≪ ℓ); 0 keeps the low-pass field."""
     rng = rng_for(seed, stream)
     sigma = correlation_length / np.sqrt(2.0) / spacing      # kernel std in samples
     half = int(np.ceil(4 * sigma))
-    k = np.exp(-0.5 * (np.arange(-half, half + 1) / sigma) ** 2)
+    x = np.arange(-half, half + 1)
+    k = np.exp(-0.5 * (x / sigma) ** 2)
+    if wavelength > 0:
+        k = k * np.cos(2 * np.pi * x * spacing / wavelength)
     white = rng.standard_normal(n_samples + 2 * half)
     g = np.convolve(white, k / np.sqrt(np.sum(k**2)), mode="valid")
     if normalise == "rms":
@@ -48,12 +79,24 @@ def correlated_field(n_samples: int, spacing: float, correlation_length: float, 
     return g / np.max(np.abs(g))
 
 
-def wire_irregularity(line_length: float, spacing: float, rms: float, correlation: float, seed: int) -> np.ndarray:
-    """Contact-wire surface irregularity r(s) [m] sampled every ``spacing`` (zero if rms = 0)."""
+def wire_irregularity(line_length: float, spacing: float, rms: float, correlation: float, seed: int,
+                      wavelength: float = 0.0, stream: int = WIRE_STREAM) -> np.ndarray:
+    """One band of the contact-wire irregularity [m] sampled every ``spacing`` (zero if rms = 0)."""
     n, n_field = _n_samples(line_length, spacing)
     if rms == 0.0:
         return np.zeros(n)
-    return rms * correlated_field(n_field, spacing, correlation, seed, WIRE_STREAM, "rms")[:n]
+    return rms * correlated_field(n_field, spacing, correlation, seed, stream, "rms", wavelength)[:n]
+
+
+def wire_profile(line_length: float, spacing: float, lp, seed: int) -> np.ndarray:
+    """The contact-wire surface irregularity r(s) [m]: band 1 (short-wave wear, the line-test
+    calibration) + band 2 (long-wave installation error; off by default), independent
+    streams of the height seed (``LineParams.wire_irregularity*``)."""
+    r = wire_irregularity(line_length, spacing, lp.wire_irregularity_rms, lp.wire_irregularity_correlation,
+                          seed, lp.wire_irregularity_wavelength, WIRE_STREAM)
+    return r + wire_irregularity(line_length, spacing, lp.wire_irregularity2_rms,
+                                 lp.wire_irregularity2_correlation, seed, lp.wire_irregularity2_wavelength,
+                                 WIRE2_STREAM)
 
 
 def _n_samples(line_length: float, spacing: float) -> tuple:
@@ -65,12 +108,10 @@ def _n_samples(line_length: float, spacing: float) -> tuple:
 def friction_samples(scenario: str, line_length: float, p: FrictionParams, seed: int) -> np.ndarray:
     """μ sampled every ``p.sample_spacing`` from 0 to ≥ line_length (SPEC §3)."""
     n, n_field = _n_samples(line_length, p.sample_spacing)
-    if scenario == "baseline":
+    if "friction" not in components(scenario):
         return np.full(n, p.baseline_mu)
-    if scenario == "adverse":
-        eta = correlated_field(n_field, p.sample_spacing, p.correlation_length, seed)[:n]
-        return np.clip(p.adverse_mu0 * (1.0 + p.adverse_amplitude * eta), p.mu_min, p.mu_max)
-    raise ValueError(f"unknown scenario {scenario!r}; choose from {SCENARIOS}")
+    eta = correlated_field(n_field, p.sample_spacing, p.correlation_length, seed)[:n]
+    return np.clip(p.adverse_mu0 * (1.0 + p.adverse_amplitude * eta), p.mu_min, p.mu_max)
 
 
 def support_heights(scenario: str, support_x: np.ndarray, p: SupportDeviationParams, seed: int,
@@ -82,11 +123,9 @@ def support_heights(scenario: str, support_x: np.ndarray, p: SupportDeviationPar
     adds the line's installation irregularity, uniform in ±``irregularity`` (its own
     stream of the same seed; 0 disables it).
     """
-    if scenario not in SCENARIOS:
-        raise ValueError(f"unknown scenario {scenario!r}; choose from {SCENARIOS}")
     n = len(support_x)
     dev = rng_for(seed, IRREGULARITY_STREAM).uniform(-1.0, 1.0, n) * irregularity
-    if scenario == "adverse":
+    if "heights" in components(scenario):
         eps = rng_for(seed, HEIGHT_STREAM).uniform(-p.random_height, p.random_height, n)
         dev = dev + p.height_amplitude * np.sin(2 * np.pi * support_x / p.height_wavelength) + eps
     return dev
@@ -94,7 +133,7 @@ def support_heights(scenario: str, support_x: np.ndarray, p: SupportDeviationPar
 
 def support_factor(scenario: str, p: SupportDeviationParams) -> float:
     """Support-stiffness factor α_s of a scenario (1 in the baseline)."""
-    return p.stiffness_factor if scenario == "adverse" else 1.0
+    return p.stiffness_factor if "stiffness" in components(scenario) else 1.0
 
 
 def mu_at(samples: np.ndarray, spacing: float, s: np.ndarray) -> np.ndarray:

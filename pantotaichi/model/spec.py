@@ -46,7 +46,7 @@ class InstanceSpec:
     """One instance of an ensemble. ``None`` design values take the parameter defaults."""
 
     speed: float = 120.0 * KMH     # running speed v [m/s]
-    scenario: str = "baseline"      # "baseline" | "adverse" (SPEC §3)
+    scenario: str = "baseline"      # "baseline" | "adverse" (SPEC §3) | components "friction+heights"
     friction_seed: int = 2026
     height_seed: int = 2026
     l0: Optional[float] = None      # strip half-spacing [m]
@@ -73,8 +73,7 @@ class InstanceSpec:
     def validate(self) -> None:
         """One-line ``ValueError`` for a value outside its valid range (:data:`SPEC_RANGES`,
         docs/parameters.md "Valid ranges"), naming the value, the range and the unit."""
-        if self.scenario not in scenario.SCENARIOS:
-            raise ValueError(f"unknown scenario {self.scenario!r}; choose from {scenario.SCENARIOS}")
+        scenario.components(self.scenario)     # one-line error for an unknown name
         for name, (rng, unit, scale) in SPEC_RANGES.items():
             v = getattr(self, name)
             if v is None:

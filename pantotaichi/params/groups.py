@@ -81,6 +81,15 @@ class LineParams:
     wire_irregularity_correlation: float = p(1.0, "m", "calibrated with the rms (a priori short-wave "
                                              "wear/clamp irregularity): correlation length of r(s)",
                                              Range(0.05, 100.0))
+    wire_irregularity_wavelength: float = p(0.0, "m", "centre wavelength λ_c of band 1 of r(s); 0 = a low-pass "
+                                            "band (the line-test calibration)", Range(0.0, 100.0))
+    wire_irregularity2_rms: float = p(0.0, "m", "RMS of a second, independent band of r(s) (long-wave "
+                                      "installation error beside short-wave wear); 0 = off (line-test)",
+                                      Range(0.0, 0.02))
+    wire_irregularity2_correlation: float = p(4.0, "m", "envelope (correlation) length ℓ₂ of band 2",
+                                              Range(0.05, 100.0))
+    wire_irregularity2_wavelength: float = p(0.0, "m", "centre wavelength λ₂ of band 2; 0 = low-pass",
+                                             Range(0.0, 100.0))
     min_line_speed: float = p(160.0 * KMH, "m/s", "choice: the line is sized for at least this speed so an "
                               "instance's result does not depend on its ensemble", Range(0.0, 400.0 * KMH))
     lead_spans: int = p(2, "-", "choice: spans of line before the start position s0", Range(1, 100))

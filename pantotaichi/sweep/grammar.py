@@ -18,7 +18,6 @@ import numpy as np
 
 from ..inputs import check_name, parse_number
 from ..model import InstanceSpec
-from ..model.scenario import SCENARIOS
 from ..params import KMH, Parameters, check_value, field_info, split_name
 
 # name -> (kind, unit shown to users). Kinds decide how a value is parsed.
@@ -117,8 +116,6 @@ def check_axis(name: str, values: list) -> None:
             check_value(group, fname, v, f"--set {name}")
         return
     for v in values:
-        if name == "scenario":
-            check_name(v, SCENARIOS, "scenario")
         try:
             InstanceSpec(**spec_kwargs(name, v)).validate()
         except ValueError as exc:
