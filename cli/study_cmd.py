@@ -183,6 +183,48 @@ def scan(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
                                      f"search is best: {d['search_is_best']}; Pareto front {len(d['pareto'])} designs"])
 
 
+@study_app.command("budget")
+@guarded
+def budget(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+           t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+           speeds: str = typer.Option("80,120", "--speeds", help="operating speeds \\[km/h], comma-separated"),
+           cases: str = typer.Option("baseline,adverse", "--cases", help="baseline and/or adverse"),
+           run_in: str = typer.Option("0.2,1,3,10", "--run-in", help="run-in times \\[s] of the run-in table")):
+    """Beyond the paper: the force-fluctuation budget by source, and indices vs run-in time."""
+    from pantotaichi.studies.budget import CASE_COMPONENTS, run_budget
+    cfg = _config(engine, quick, dt, t_end, params_spec)
+    case_list = [c.strip() for c in cases.split(",") if c.strip()]
+    for c in case_list:
+        if c not in CASE_COMPONENTS:
+            raise ValueError(f"--cases: unknown case {c!r}; choose from baseline, adverse")
+    out = run_budget(cfg, _floats("--speeds", speeds), case_list, _floats("--run-in", run_in))
+    _emit(out, json_out, _budget_lines)
+
+
+def _floats(option: str, text: str) -> tuple:
+    try:
+        values = tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise ValueError(f"{option} needs comma-separated numbers, got {text!r}") from None
+    if not values or any(v <= 0 for v in values):
+        raise ValueError(f"{option} needs positive numbers, got {text!r}")
+    return values
+
+
+def _budget_lines(d: dict) -> list:
+    lines = []
+    for p in d["points"]:
+        lines.append(f"{p['speed_kmh']:g} km/h {p['case']}: η_σ {p['full']['eta_sigma']:.2f} N "
+                     f"(quadrature {p['quadrature_sum']['eta_sigma']:.2f} N), RMS(F1−F2) "
+                     f"{p['full']['imbalance_rms']:.2f} N")
+        lines += [f"  {name:18s} η_σ {v['eta_sigma']:+7.2f} N   RMS(F1−F2) {v['imbalance_rms']:+7.2f} N"
+                  for name, v in p["sources"].items()]
+        if p["run_in"]:
+            lines.append("  run-in [s] → η_σ [N]: " + ", ".join(f"{r['actual_run_in_s']:.2f} → {r['eta_sigma']:.2f}"
+                                                            for r in p["run_in"]))
+    return lines + [", ".join(f"{k} {v:.3f}" for k, v in d["ratios"].items())]
+
+
 def _write(path: Optional[Path], obj) -> None:
     if path is not None:
         from pantotaichi.io.jsondata import jsonable
@@ -191,17 +233,19 @@ def _write(path: Optional[Path], obj) -> None:
 
 
 REPRODUCE_KEYS = ("table2", "table3", "table4", "table5", "table7", "table8", "sensitivity_ranking", "config",
-                  "step_wall_s", "wall_s", "report", "params", "directions")
+                  "step_wall_s", "wall_s", "report", "params", "directions", "budget")
 
 
 @guarded
 def reproduce(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
               out: Path = typer.Option(Path("reproduction"), "--out", help="report folder"),
-              figures: bool = typer.Option(True, "--figures/--no-figures", help="draw the PNG figures")):
+              figures: bool = typer.Option(True, "--figures/--no-figures", help="draw the PNG figures"),
+              budget: bool = typer.Option(True, "--budget/--no-budget", help="also the fluctuation budget and run-in")):
     """Every study of the paper end to end; writes OUT/report.md, summary.json, figures."""
     from pantotaichi.studies.reproduce import reproduce as run
-    summary = run(_config(engine, quick, dt, t_end, params_spec), out_dir=out, figures=figures, log=_log)
+    summary = run(_config(engine, quick, dt, t_end, params_spec), out_dir=out, figures=figures, log=_log,
+                  budget=budget)
     data = {k: summary[k] for k in REPRODUCE_KEYS if k in summary}
     data["table6"] = summary["table6"]["summary"]
     _emit(data, json_out, lambda d: [f"report: {d['report']}", f"wall: {d['wall_s']:.1f} s"])

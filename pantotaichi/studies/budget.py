@@ -37,7 +37,6 @@ from ..params import KMH
 from .runner import StudyConfig, run_specs, spec
 
 RUN_IN = (0.2, 1.0, 3.0, 10.0)          # [s] after running starts (the paper's window: 0.2 s)
-WINDOW = 1.8                            # [s] statistics window length (the paper's 3.2–5 s)
 CASE_COMPONENTS = {"baseline": (), "adverse": ("friction", "heights", "stiffness")}
 SOURCE_NAMES = {"irregularity": "wire irregularity", "friction": "friction field", "heights": "support heights",
                 "stiffness": "support stiffness"}
@@ -63,9 +62,16 @@ def _launch(cfg: StudyConfig, keyed_specs: list) -> dict:
     return {k: r for (k, _), r in zip(keyed_specs, results)}
 
 
-def _variant_runs(cfg: StudyConfig, points: list) -> dict:
-    """(speed, case, variant) → Result at the paper's window; nominal also settled (long run)."""
+def _window(cfg: StudyConfig) -> tuple:
+    """(run-in before the window, window length) of the study's protocol [s] (paper: 0.2, 1.8)."""
+    tl = cfg.timeline
+    return tl.window_start - tl.t_run, tl.t_end - tl.window_start
+
+
+def _variant_runs(cfg: StudyConfig, points: list, settled_run_in: float) -> dict:
+    """(speed, case, variant) → Result at the study's window; nominal also settled (long run)."""
     p, tl = cfg.params, cfg.timeline
+    window = _window(cfg)[1]
     off = cfg.with_(params=replace(p, line=replace(p.line, wire_irregularity_rms=0.0)))
     runs = {}
     pairs = []
@@ -77,7 +83,7 @@ def _variant_runs(cfg: StudyConfig, points: list) -> dict:
     if p.line.wire_irregularity_rms > 0:
         runs.update(_launch(cfg, [((v, c, name), spec(cfg, speed=v * KMH, scenario=scen)) for v, c in points
                                   for name, scen in (("irregularity", "baseline"), ("full", _case_scenario(c)))]))
-    long_off = off.with_(timeline=replace(tl, t_end=tl.t_run + max(RUN_IN) + WINDOW, window_start=tl.t_run))
+    long_off = off.with_(timeline=replace(tl, t_end=tl.t_run + settled_run_in + window, window_start=tl.t_run))
     runs.update(_launch(long_off, [((v, "-", "settled"), spec(cfg, speed=v * KMH, scenario="baseline"))
                                    for v in sorted({v for v, _ in points})]))
     return runs
@@ -109,40 +115,52 @@ def _budget_of(stats, case: str, has_irregularity: bool) -> dict:
             "full_indices": {k: full[k] for k in INDEX_KEYS}}
 
 
-def run_in_table(cfg: StudyConfig, speed_kmh: float, case: str, run_in=RUN_IN) -> list:
-    """Indices of the full case against run-in time over one stretch of line (module doc)."""
+def run_in_table(cfg: StudyConfig, speed_kmh: float, cases=("baseline", "adverse"), run_in=RUN_IN) -> dict:
+    """case → indices of the full case against run-in time over one stretch of line (module
+    doc); one launch per run-in for every case at this speed."""
     tl, lp = cfg.timeline, cfg.params.line
+    window = _window(cfg)[1]
     v = speed_kmh * KMH
     r_max = max(run_in)
-    rows = []
+    out = {c: [] for c in cases}
     for r in run_in:
         k = round(v * (r_max - r) / lp.span)
         actual = r_max - k * lp.span / v
         c = cfg.with_(params=replace(cfg.params, line=replace(lp, lead_spans=lp.lead_spans + k)),
-                      timeline=replace(tl, t_end=tl.t_run + actual + WINDOW, window_start=tl.t_run + actual))
-        res = run_specs(c, [spec(cfg, speed=v, scenario=_case_scenario(case))])[0]
-        ind = windowed(res, tl.t_run + actual, WINDOW, tl.sample_rate)
-        rows.append(dict(run_in_s=r, actual_run_in_s=actual, extra_spans=k, **{q: ind[q] for q in INDEX_KEYS}))
-    return rows
+                      timeline=replace(tl, t_end=tl.t_run + actual + window, window_start=tl.t_run + actual))
+        results = run_specs(c, [spec(cfg, speed=v, scenario=_case_scenario(case)) for case in cases])
+        for case, res in zip(cases, results):
+            ind = windowed(res, tl.t_run + actual, window, tl.sample_rate)
+            out[case].append(dict(run_in_s=r, actual_run_in_s=actual, extra_spans=k,
+                                  **{q: ind[q] for q in INDEX_KEYS}))
+    return out
 
 
 def run_budget(cfg: StudyConfig, speeds_kmh=(80.0, 120.0), cases=("baseline", "adverse"),
                run_in=RUN_IN) -> dict:
-    """The budget of every (speed, case) and the run-in table of each (module docstring)."""
-    points = [(float(v), c) for v in speeds_kmh for c in cases]
-    runs = _variant_runs(cfg, points)
+    """The budget of every (speed, case) and the run-in table of each (module docstring).
+
+    The window is the study's (paper: 0.2 s after running starts, 1.8 s long); ``run_in``
+    [s] lists the run-ins of the table, the study's own first; the longest is the settled one.
+    """
+    r0, window = _window(cfg)
+    run_in = tuple(sorted({r0, *(r for r in run_in if r >= r0)}))
+    speeds_kmh = tuple(float(v) for v in speeds_kmh)
+    points = [(v, c) for v in speeds_kmh for c in cases]
+    runs = _variant_runs(cfg, points, max(run_in))
     has_irr = cfg.params.line.wire_irregularity_rms > 0
     tl = cfg.timeline
+    tables = {v: run_in_table(cfg, v, tuple(cases), run_in) for v in speeds_kmh} if len(run_in) > 1 else {}
     out = {"points": []}
     for v, case in points:
         def stats(name, v=v, case=case):
             key = (v, "-", name) if name == "settled" else (v, case, name)
-            start = tl.t_run + (max(RUN_IN) if name == "settled" else RUN_IN[0])
-            return windowed(runs[key], start, WINDOW, tl.sample_rate)
+            start = tl.t_run + (max(run_in) if name == "settled" else r0)
+            return windowed(runs[key], start, window, tl.sample_rate)
         entry = {"speed_kmh": v, "case": case, **_budget_of(stats, case, has_irr)}
-        entry["run_in"] = run_in_table(cfg, v, case, run_in) if run_in else []
+        entry["run_in"] = tables[v][case] if tables else []
         out["points"].append(entry)
-    out.update(window_s=WINDOW, run_in_s=list(run_in), irregularity_rms=cfg.params.line.wire_irregularity_rms,
+    out.update(window_s=window, run_in_s=list(run_in), irregularity_rms=cfg.params.line.wire_irregularity_rms,
                ratios=budget_ratios(out), config=cfg.describe())
     return out
 

@@ -133,6 +133,30 @@ def _fmt_value(v) -> str:
     return v if isinstance(v, str) else _f(v, "+.3g")
 
 
+def budget_md(b: dict) -> list:
+    """The fluctuation budget (studies/budget.py) and the run-in table."""
+    out = ["## Fluctuation budget: which excitation each statistic rests on", "",
+           f"Signed RMS that each source adds over the nominal line (variance differences; window "
+           f"{b['window_s']:g} s from 0.2 s after running starts), their quadrature sum against the full case, "
+           "and the full case's indices against run-in time over one stretch of line (docs/studies.md).", ""]
+    for p in b["points"]:
+        rows = [[name, _f(v["eta_sigma"], "+.2f"), _f(v["imbalance_rms"], "+.2f")] for name, v in p["sources"].items()]
+        rows.append(["quadrature sum", _f(p["quadrature_sum"]["eta_sigma"], ".2f"),
+                     _f(p["quadrature_sum"]["imbalance_rms"], ".2f")])
+        rows.append(["full case", _f(p["full"]["eta_sigma"], ".2f"), _f(p["full"]["imbalance_rms"], ".2f")])
+        out += [f"**{p['speed_kmh']:g} km/h, {p['case']}**", ""]
+        out += _table(["source", "η_σ [N]", "RMS(F1 − F2) [N]"], rows)
+        if p["run_in"]:
+            out += _table(["run-in [s]", "η_φ [deg]", "η_σ [N]", "η_U [%]", "max [N]", "min [N]"],
+                          [[f"{r['actual_run_in_s']:.2f}", _f(r["eta_phi"]), _f(r["eta_sigma"], ".2f"),
+                            _f(r["eta_U"], ".2f"), _f(r["max"], ".1f"), _f(r["min"], ".1f")] for r in p["run_in"]])
+    ratios = b.get("ratios", {})
+    if ratios:
+        out += ["Ratios of the full cases' η_σ: " + ", ".join(f"{k} = {v:.3f}" for k, v in ratios.items())
+                + " (paper: speed 120/80 = 2.349, adverse/baseline at 120 km/h = 1.257).", ""]
+    return out
+
+
 def write_report(summary: dict, figures: dict, path) -> str:
     """The whole Markdown report; ``figures`` maps a caption to a relative PNG path."""
     c = summary["config"]
@@ -149,6 +173,8 @@ def write_report(summary: dict, figures: dict, path) -> str:
     lines += table2_md(summary["table2"]) + table3_md(summary["table3"]) + sensitivity_md(summary["sensitivity"])
     lines += optimisation_md(summary["optimisation"])
     lines += robustness_md(summary["table6"], summary["table7"], summary["table8"])
+    if summary.get("budget"):
+        lines += budget_md(summary["budget"])
     lines += directions_md(summary)
     lines += ["## Figures", ""] + [f"### {cap}\n\n![{cap}]({rel})\n" for cap, rel in figures.items()]
     text = "\n".join(lines) + "\n"

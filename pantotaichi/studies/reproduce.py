@@ -2,7 +2,8 @@
 
 Order: Table 2 (+ Figs 5–7) → Table 3 → §4.1 sensitivity (Figs 8–10) → §4.2 optimisation
 (Tables 4–5, Figs 11–16) → §4.3 seeds (Table 6, Figs 17–18), weights (Table 7, Fig 19),
-cross-condition (Table 8, Fig 20). The adverse run of Table 2 is the optimisation's
+cross-condition (Table 8, Fig 20) → beyond the paper: the fluctuation budget and run-in
+(``studies.budget``). The adverse run of Table 2 is the optimisation's
 baseline (same spec), so it is not simulated twice. :func:`reproduce` returns the JSON
 summary and, with ``out_dir``, writes ``report.md``, ``summary.json`` and the PNGs.
 """
@@ -15,6 +16,7 @@ from pathlib import Path
 from ..io.jsondata import jsonable
 from ..params import EffectiveParams, record
 from . import figures_histories as fh, figures_studies as fs
+from .budget import RUN_IN, run_budget
 from .directions import directions
 from .objective import Penalty, Weights
 from .optimisation import run_optimisation
@@ -32,7 +34,7 @@ def _log(log, msg):
         log(msg)
 
 
-def run_all(cfg: StudyConfig, log=None) -> dict:
+def run_all(cfg: StudyConfig, log=None, budget: bool = True) -> dict:
     """Every study of the paper; returns the raw study outputs and the step timings [s]."""
     times, out = {}, {}
     steps = (("response", lambda: run_response(cfg)), ("convergence", lambda: run_convergence(cfg)),
@@ -48,7 +50,8 @@ def run_all(cfg: StudyConfig, log=None) -> dict:
     times["optimisation"] = time.perf_counter() - t0
     _log(log, f"optimisation: {times['optimisation']:.1f} s")
     r_opt = tuple(out["optimisation"]["summary"]["r"][k] for k in DESIGN_VARS)
-    for name, fn in (("seeds", lambda: run_seeds(cfg, r_opt)), ("cross", lambda: run_cross_condition(cfg, r_opt))):
+    for name, fn in (("seeds", lambda: run_seeds(cfg, r_opt)), ("cross", lambda: run_cross_condition(cfg, r_opt)),
+                     ("budget", lambda: run_budget(cfg, run_in=_run_ins(cfg)) if budget else None)):
         t0 = time.perf_counter()
         out[name] = fn()
         times[name] = time.perf_counter() - t0
@@ -56,6 +59,13 @@ def run_all(cfg: StudyConfig, log=None) -> dict:
     out["table7"] = weights_table(out["optimisation"]["before"].indices, out["optimisation"]["after"].indices)
     out["times"] = times
     return out
+
+
+def _run_ins(cfg: StudyConfig) -> tuple:
+    """The paper's run-ins for the full protocol; the study's own and 0.1 s more for a short one."""
+    tl = cfg.timeline
+    r0 = tl.window_start - tl.t_run
+    return RUN_IN if tl.t_end - tl.t_run >= 2.0 else (r0, r0 + 0.1)
 
 
 def summarise(raw: dict, cfg: StudyConfig, wall_s: float) -> dict:
@@ -71,7 +81,7 @@ def summarise(raw: dict, cfg: StudyConfig, wall_s: float) -> dict:
             "sensitivity_ranking": sens["ranking"],
             "sensitivity": {k: v for k, v in sens.items() if k != "cases"},
             "optimisation": opt, "config": cfg.describe(), "step_wall_s": raw["times"], "wall_s": wall_s,
-            "params": record(EffectiveParams(cfg.params, cfg.params_label))}
+            "params": record(EffectiveParams(cfg.params, cfg.params_label)), "budget": raw.get("budget")}
     out["directions"] = directions(out)
     return out
 
@@ -124,10 +134,11 @@ def make_figures(raw: dict, cfg: StudyConfig, out: Path) -> dict:
     return dict(sorted(figs.items(), key=lambda kv: kv[1]))
 
 
-def reproduce(cfg: StudyConfig, out_dir=None, figures: bool = True, log=None) -> dict:
-    """Run everything; with ``out_dir`` write report.md, summary.json and the figures."""
+def reproduce(cfg: StudyConfig, out_dir=None, figures: bool = True, log=None, budget: bool = True) -> dict:
+    """Run everything; with ``out_dir`` write report.md, summary.json and the figures.
+    ``budget``: also the fluctuation budget and run-in table (``studies.budget``)."""
     t0 = time.perf_counter()
-    raw = run_all(cfg, log)
+    raw = run_all(cfg, log, budget)
     summary = summarise(raw, cfg, time.perf_counter() - t0)
     if out_dir is not None:
         out = Path(out_dir)
