@@ -28,6 +28,10 @@ from .study_cmd import reproduce as _reproduce, study_app as _study_app  # noqa:
 app.add_typer(_study_app, name="study")
 app.command("reproduce")(_reproduce)
 
+from .calibrate_cmd import calibrate as _calibrate  # noqa: E402
+
+app.command("calibrate")(_calibrate)
+
 
 @app.command()
 @guarded

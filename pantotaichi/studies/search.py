@@ -101,8 +101,13 @@ def _checked(values, n: int) -> list:
 
 
 def coordinate_search(evaluate_batch, n_dim: int = 4, x0=None, steps=STEPS, bound: float = BOUND,
-                      max_passes: int = MAX_PASSES, threshold: float = THRESHOLD) -> SearchResult:
-    """Run the coordinate search from ``x0`` (default r = 0); NaN J counts as +inf."""
+                      max_passes: int = MAX_PASSES, threshold: float = THRESHOLD, moves=None) -> SearchResult:
+    """Run the coordinate search from ``x0`` (default r = 0); NaN J counts as +inf.
+
+    ``moves(x, step, bound)``: the trial points of a pass (default :func:`candidates`, the
+    paper's ± step along each coordinate).
+    """
+    moves = moves or candidates
     x = _point(np.zeros(n_dim) if x0 is None else x0)
     if any(abs(v) > bound for v in x):
         raise ValueError(f"x0 {x} outside the bounds ±{bound}")
@@ -110,7 +115,7 @@ def coordinate_search(evaluate_batch, n_dim: int = 4, x0=None, steps=STEPS, boun
     res = SearchResult(x, j_cur, j_cur, [], 1)
     for step in steps:
         for _ in range(max_passes):
-            cands = candidates(x, step, bound)
+            cands = moves(x, step, bound)
             if not cands:
                 break
             js = _checked(evaluate_batch(cands), len(cands))

@@ -1,0 +1,99 @@
+"""What a calibration is asked to do: targets, free parameters, start, method and solver settings."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from ..config import EngineConfig, ReferenceConfig
+from ..engines import ENGINES
+from ..model import VARIANTS
+from ..params import EffectiveParams
+from .objective import OBJECTIVES
+from .targets import CalibrationTargets
+
+MAX_SEEDS = 64
+MAX_SCAN = 2**16
+
+
+@dataclass(frozen=True)
+class CalibrationSetup:
+    """A calibration problem and its method settings (docs/calibration.md "Method").
+
+    ``n_scan`` scrambled-Sobol points of the unit box (seed ``scan_seed``); a coordinate
+    search from the best of them with ``refine_steps`` halving steps from half the scan's
+    spacing, at most ``refine_passes`` passes each (``diagonals``: pairs of parameters moved
+    together too); ``profile_points`` points per 1-D line
+    scan through the optimum (0: none); the identified range of a parameter is where that
+    line scan stays within ``profile_tolerance`` of the optimum's J. ``n_seeds`` realisations
+    for every case that lists no seeds of its own. ``config``: the engine's settings (None:
+    dt 0.1 ms, indices only).
+    """
+
+    targets: CalibrationTargets
+    free: tuple
+    start: EffectiveParams = field(default_factory=EffectiveParams)
+    n_seeds: int = 3
+    objective: str = "rms"
+    n_scan: int = 64
+    scan_seed: int = 2026
+    refine: bool = True
+    refine_steps: int = 4
+    refine_passes: int = 3
+    diagonals: bool = True
+    profile_points: int = 17
+    profile_tolerance: float = 0.01
+    engine: str = "taichi"
+    config: object = None
+    variant: str = "multibody"
+    elements_per_span: int = 4
+    chunk_size: int = 2048
+
+    def refine_step_sizes(self) -> tuple:
+        """Steps of the refinement in unit coordinates: half the scan's spacing, then halved."""
+        h0 = 0.5 * scan_spacing(self.n_scan, len(self.free))
+        return tuple(h0 / 2**i for i in range(self.refine_steps))
+
+    def engine_config(self):
+        """The engine's settings; the ensemble engines keep indices only (no histories, no snapshots)."""
+        if self.engine == "reference":
+            return self.config or ReferenceConfig(snapshot_every=0)
+        cfg = self.config or EngineConfig()
+        return replace(cfg, keep_histories=False, snapshot_every=0)
+
+    def validate(self) -> None:
+        """One-line ``ValueError`` for a bad setting, before anything runs."""
+        _check_choice("objective", self.objective, OBJECTIVES)
+        _check_choice("engine", self.engine, ENGINES)
+        _check_choice("variant", self.variant, VARIANTS)
+        _check_int("--seeds", self.n_seeds, 1, MAX_SEEDS)
+        _check_int("--n-scan", self.n_scan, 1, MAX_SCAN)
+        _check_int("--refine-steps", self.refine_steps, 0, 20)
+        _check_int("--refine-passes", self.refine_passes, 1, 100)
+        _check_int("--elements-per-span", self.elements_per_span, 1, 64)
+        _check_int("--chunk-size", self.chunk_size, 1, 10**7)
+        if self.profile_points != 0:
+            _check_int("--profile-points", self.profile_points, 3, 1001)
+        if not (self.profile_tolerance > 0 and self.profile_tolerance < float("inf")):
+            raise ValueError(f"--profile-tolerance must be > 0, got {self.profile_tolerance:g}")
+        if not self.free:
+            raise ValueError("name at least one free parameter (--free NAME=LO:HI[:log])")
+        if self.variant == "lumped":
+            pitch = sorted({t.statistic for c in self.targets.cases for t in c.targets} & {"eta_phi", "eta_U"})
+            if pitch:
+                raise ValueError(f"{', '.join(pitch)} need two strips: use the multibody variant")
+        if isinstance(self.engine_config(), EngineConfig):
+            self.engine_config().validate()
+
+
+def scan_spacing(n: int, d: int) -> float:
+    """Typical distance between n scan points along one of d axes, in unit coordinates: n^(−1/d)."""
+    return float(n) ** (-1.0 / d)
+
+
+def _check_choice(name: str, value, choices) -> None:
+    from ..inputs import check_name
+    check_name(value, choices, name)
+
+
+def _check_int(name: str, value, lo: int, hi: int) -> None:
+    if isinstance(value, bool) or int(value) != value or not lo <= value <= hi:
+        raise ValueError(f"{name} must be a whole number in [{lo}, {hi}], got {value!r}")

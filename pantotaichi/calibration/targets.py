@@ -1,0 +1,223 @@
+"""The measured statistics a calibration fits: the targets file (docs/calibration.md).
+
+A TOML file with one ``[[case]]`` table per line-test run (speed in km/h, scenario,
+optional seeds and run protocol) and, in each, a ``[case.statistics]`` table of measured
+values: ``std = 21.03`` or ``std = { value = 21.03, weight = 2 }``. Optional top-level
+``name``, ``seeds`` (the seeds of every case that lists none) and ``[free]`` (free
+parameters, ``"line.wire_irregularity_rms" = "0:4e-3"``, used when the command line
+names none). Every problem is a one-line ``ValueError``/``OSError`` (docs/cli.md).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..inputs import check_name, parse_number, read_toml
+from ..model import InstanceSpec, Timeline
+from ..model.scenario import SCENARIOS
+from ..params import KMH
+
+STATISTICS = {
+    "min": ("N", "minimum of the total contact force F_Σ"),
+    "max": ("N", "maximum of F_Σ"),
+    "mean": ("N", "mean of F_Σ"),
+    "std": ("N", "standard deviation of F_Σ (= η_σ)"),
+    "lp20_min": ("N", "minimum of F_Σ low-passed at 20 Hz (4th-order Butterworth, zero phase)"),
+    "lp20_max": ("N", "maximum of the 20 Hz low-passed F_Σ"),
+    "lp20_mean": ("N", "mean of the 20 Hz low-passed F_Σ"),
+    "lp20_std": ("N", "standard deviation of the 20 Hz low-passed F_Σ"),
+    "stat_max": ("N", "statistical maximum mean + 3 std of F_Σ"),
+    "stat_min": ("N", "statistical minimum mean − 3 std of F_Σ"),
+    "eta_phi": ("deg", "maximum panhead pitch η_φ"),
+    "eta_sigma": ("N", "η_σ, the same as std"),
+    "eta_U": ("%", "dual-strip load imbalance η_U"),
+}
+"""Statistics a case may name: ``Result.indices`` keys (window statistics, SPEC §4; the
+``lp20_*`` and ``stat_*`` ones are the engines' extended indices) → (unit, meaning)."""
+
+FIRST_SEED = 2026
+"""The paper's seed (SPEC §3); the default seeds are 2026, 1, 2, … (the project's own
+calibration used 2026, 1, 2: docs/parameters.md)."""
+
+_TOP_KEYS = ("name", "seeds", "free", "case")
+_CASE_KEYS = ("name", "speed", "scenario", "seeds", "friction_seeds", "start", "t_end", "window_start",
+              "statistics")
+
+
+def default_seeds(n: int) -> tuple:
+    """The first ``n`` default seeds: 2026, 1, 2, …"""
+    return tuple([FIRST_SEED] + list(range(1, n)))[:n]
+
+
+@dataclass(frozen=True)
+class Target:
+    """One measured statistic of a case, its measured value and its weight in the objective."""
+
+    statistic: str
+    measured: float
+    weight: float = 1.0
+
+    @property
+    def unit(self) -> str:
+        return STATISTICS[self.statistic][0]
+
+
+@dataclass(frozen=True)
+class Case:
+    """One line-test run: operating point, protocol, seeds, measured statistics.
+
+    ``height_seeds``: seeds of the wire irregularity and support heights; ``friction_seeds``
+    of the adverse friction field (same length); None: the calibration's default seeds.
+    """
+
+    name: str
+    speed: float                       # [m/s]
+    scenario: str = "baseline"
+    timeline: Timeline = Timeline()
+    targets: tuple = ()
+    height_seeds: tuple | None = None
+    friction_seeds: tuple | None = None
+
+    def seed_pairs(self, n_default: int) -> list:
+        """(height_seed, friction_seed) of every realisation of this case."""
+        heights = self.height_seeds if self.height_seeds is not None else default_seeds(n_default)
+        frictions = self.friction_seeds if self.friction_seeds is not None else heights
+        return list(zip(heights, frictions))
+
+    def describe(self, n_default: int) -> dict:
+        tl = self.timeline
+        return {"name": self.name, "speed_kmh": self.speed / KMH, "scenario": self.scenario,
+                "start": tl.start, "t_end": tl.t_end, "window_start": tl.window_start,
+                "seeds": [list(p) for p in self.seed_pairs(n_default)],
+                "statistics": {t.statistic: {"value": t.measured, "weight": t.weight} for t in self.targets}}
+
+
+@dataclass(frozen=True)
+class CalibrationTargets:
+    """Contents of a targets file: the cases and the free parameters it may name."""
+
+    cases: tuple
+    name: str = ""
+    free: tuple = ()                   # "NAME=LO:HI[:log]" texts from the [free] table
+    source: str = ""
+
+    @property
+    def n_targets(self) -> int:
+        return sum(len(c.targets) for c in self.cases)
+
+
+def load_targets(path) -> CalibrationTargets:
+    """Read and check a targets file (module doc); one-line errors name the file and key."""
+    path = Path(path)
+    data = read_toml(path, "targets file")
+    where = path.name
+    for key in data:
+        _known(key, _TOP_KEYS, "key", where)
+    seeds = _seeds(data["seeds"], f"{where}: seeds") if "seeds" in data else None
+    cases = data.get("case")
+    if not isinstance(cases, list) or not cases or not all(isinstance(c, dict) for c in cases):
+        raise ValueError(f"{where}: needs at least one [[case]] table with speed and [case.statistics]")
+    parsed = tuple(_case(c, i, where, seeds) for i, c in enumerate(cases))
+    names = [c.name for c in parsed]
+    if len(set(names)) < len(names):
+        raise ValueError(f"{where}: case names must differ, got {names}")
+    if not any(t.weight > 0 for c in parsed for t in c.targets):
+        raise ValueError(f"{where}: every statistic has weight 0; nothing to fit")
+    return CalibrationTargets(parsed, str(data.get("name", "")), _free_table(data.get("free", {}), where),
+                              str(path))
+
+
+def _case(table: dict, i: int, where: str, seeds) -> Case:
+    label = f"{where}: case {table.get('name', i + 1)!s}"
+    for key in table:
+        _known(key, _CASE_KEYS, "key in [[case]]", label)
+    if "speed" not in table:
+        raise ValueError(f"{label}: needs speed [km/h]")
+    speed = parse_number(f"{label}: speed", table["speed"], "float") * KMH
+    scenario = str(table.get("scenario", "baseline"))
+    _known(scenario, SCENARIOS, "scenario", label)
+    try:
+        InstanceSpec(speed=speed, scenario=scenario).validate()
+    except ValueError as exc:
+        raise ValueError(f"{label}: {exc}") from None
+    heights = _seeds(table["seeds"], f"{label}: seeds") if "seeds" in table else seeds
+    frictions = _seeds(table["friction_seeds"], f"{label}: friction_seeds") if "friction_seeds" in table else None
+    if frictions is not None and (heights is None or len(frictions) != len(heights)):
+        raise ValueError(f"{label}: friction_seeds needs seeds of the same length")
+    stats = table.get("statistics")
+    if not isinstance(stats, dict) or not stats:
+        raise ValueError(f"{label}: needs a [case.statistics] table of measured values, e.g. std = 21.03")
+    targets = tuple(_target(k, v, label) for k, v in stats.items())
+    return Case(str(table.get("name", f"case {i + 1}")), speed, scenario, _timeline(table, label), targets,
+                heights, frictions)
+
+
+def _timeline(table: dict, label: str) -> Timeline:
+    kw = {}
+    if "start" in table:
+        kw["start"] = _known(str(table["start"]), ("static", "raise"), "start", label)
+    if "t_end" in table:
+        kw["t_end"] = parse_number(f"{label}: t_end", table["t_end"], "float")
+    t_end = kw.get("t_end", Timeline.t_end)
+    default_window = min(Timeline.window_start, (Timeline.t_run + t_end) / 2)
+    kw["window_start"] = parse_number(f"{label}: window_start", table.get("window_start", default_window), "float")
+    tl = Timeline(**kw)
+    try:
+        tl.validate()
+    except ValueError as exc:
+        raise ValueError(f"{label}: {exc} (t_run = {tl.t_run:g} s)") from None
+    return tl
+
+
+def _target(name: str, value, label: str) -> Target:
+    _known(name, tuple(STATISTICS), "statistic", label)
+    weight = 1.0
+    if isinstance(value, dict):
+        for key in value:
+            _known(key, ("value", "weight"), f"key of {name}", label)
+        if "value" not in value:
+            raise ValueError(f"{label}: {name} needs a value")
+        weight = parse_number(f"{label}: {name}.weight", value.get("weight", 1.0), "float")
+        value = value["value"]
+    if isinstance(value, bool):
+        raise ValueError(f"{label}: {name}: {value!r} is not a number")
+    measured = parse_number(f"{label}: {name}", value, "float")
+    if not math.isfinite(measured) or measured == 0.0:
+        raise ValueError(f"{label}: {name} = {measured:g}: the objective uses relative errors, "
+                         "so a measured value must be finite and non-zero")
+    if not (math.isfinite(weight) and weight >= 0):
+        raise ValueError(f"{label}: {name}.weight = {weight:g} must be a finite number ≥ 0")
+    return Target(name, measured, weight)
+
+
+def _known(name: str, choices, what: str, label: str) -> str:
+    """``check_name`` with the file and case in front of its message."""
+    try:
+        return check_name(name, choices, what)
+    except ValueError as exc:
+        raise ValueError(f"{label}: {exc}") from None
+
+
+def _seeds(value, label: str) -> tuple:
+    if not isinstance(value, list) or not value:
+        raise ValueError(f"{label} must be a non-empty list of whole numbers, got {value!r}")
+    out = []
+    for v in value:
+        if isinstance(v, bool):
+            raise ValueError(f"{label}: {v!r} is not a whole number")
+        out.append(parse_number(label, v, "int"))
+    if any(s < 0 or s > 2**32 - 1 for s in out):
+        raise ValueError(f"{label}: seeds must lie in [0, 4294967295], got {out}")
+    return tuple(out)
+
+
+def _free_table(table, where: str) -> tuple:
+    if not isinstance(table, dict):
+        raise ValueError(f"{where}: [free] must be a table of NAME = \"LO:HI[:log]\"")
+    out = []
+    for name, spec in table.items():
+        if not isinstance(spec, str):
+            raise ValueError(f"{where}: [free] {name} must be a string \"LO:HI[:log]\", got {spec!r}")
+        out.append(f"{name}={spec}")
+    return tuple(out)
