@@ -233,7 +233,7 @@ def _write(path: Optional[Path], obj) -> None:
 
 
 REPRODUCE_KEYS = ("table2", "table3", "table4", "table5", "table7", "table8", "sensitivity_ranking", "config",
-                  "step_wall_s", "wall_s", "report", "params", "directions", "budget")
+                  "step_wall_s", "wall_s", "report", "params", "directions", "budget", "spare_length")
 
 
 @guarded

@@ -44,9 +44,21 @@ def test_static_equilibrium_at_rest(variant):
     print(f"measured: {variant} at rest, max|q̈| = {np.max(np.abs(acc)):.1e}, "
           f"|ΣF − 110| = {abs(force.sum() - 110):.1e} N, beam residual {np.max(np.abs(beam_res)):.1e} N")
     assert np.max(np.abs(acc)) < ACC_TOL
-    assert force.sum() == pytest.approx(110.0, abs=10 * NEWTON_TOL)
     assert np.max(np.abs(beam_res)) < 1e-9 * 110.0
     assert np.all(force > 0)
+    if variant == "multibody":
+        assert force.sum() == pytest.approx(110.0, abs=10 * NEWTON_TOL)
+    else:
+        # the lumped chain's springs give the 110 N uplift at the mean working height over the
+        # line (issue 12); at the start point its force follows the chain's series stiffness
+        # 1/Σ(1/k_i): F = 110 N − (y1 − y1_design)/Σ(1/k_i), y1_design = h_mean + 110 N / K_j
+        from pantotaichi.model.equilibrium import mean_working_height
+        p = model.params
+        stretch = model.speed * (model.timeline.t_end - model.timeline.t_run)
+        h = mean_working_height(model.line, model.support_factor, model.qc0, np.array([110.0]), model.s0, stretch)
+        flex = sum(1.0 / k for k in p.lumped.stiffnesses)
+        expected = 110.0 - (model.q_static[0, 0] - (h[0] + 110.0 / p.contact.stiffness)) / flex
+        assert force.sum() == pytest.approx(expected, abs=1e-9 * 110.0)
 
 
 def test_touch_equilibrium_and_raise_ramp():

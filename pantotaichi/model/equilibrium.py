@@ -42,6 +42,33 @@ def _line_response(mesh, factor, points, qc0):
     return yc0, comp, sols
 
 
+WORKING_SPACING = 0.25
+"""Spacing [m] of the points at which the loaded wire height is averaged (:func:`mean_working_height`)."""
+
+
+def mean_working_height(mesh, factor, qc0, force, start: float, stretch) -> np.ndarray:
+    """Mean loaded wire height [m] over the stretch each contact runs over, (N,).
+
+    y(s) = y_c0(s) + G(s, s) F (the quasi-static wire under the contact force F at s),
+    averaged over s ∈ [start, start + stretch_i] with ``stretch`` (N,) [m] (at least one span:
+    the loaded profile repeats with the supports and rail joints); the wire irregularity
+    has zero mean and is left out."""
+    out = np.empty(len(factor))
+    chol, cache = {}, {}
+    for i, (f, length) in enumerate(zip(np.asarray(factor, float), np.asarray(stretch, float))):
+        n_pts = max(int(np.ceil(max(length, mesh.params.span) / WORKING_SPACING)), 2)
+        key = (f, n_pts)
+        if key not in cache:
+            if f not in chol:
+                chol[f] = cholesky_banded(mesh.stiffness_band(f), lower=True)
+            pv = mesh.point_vectors(start + WORKING_SPACING * np.arange(n_pts))
+            sol = cho_solve_banded((chol[f], True), pv.T)
+            cache[key] = (pv, np.einsum("ij,ji->i", pv, sol))
+        pv, g = cache[key]
+        out[i] = np.mean(mesh.params.wire_height + pv @ qc0[i] + g * force[i])
+    return out
+
+
 def _multibody_residual(mb, design, kj, yc0, comp, z, target):
     q, lam, t0 = z[:, :14], z[:, 14:24], z[:, 24]
     pen = q[:, 12:14] - yc0
@@ -127,8 +154,10 @@ def solve(variant, body, mesh, params, specs, s0, offsets, factor, qc0, timeline
         design.update(T0=t0, T0_touch=t0_t)
     else:
         wire0, g = yc0[:, 0], comp[:, 0, 0]
-        q, nat, f = lumped.equilibrium(body, wire0, g, kj, uplift, uplift)
-        q_t, _, f_t = lumped.equilibrium(body, wire0, g, kj, touch, uplift)
+        stretch = np.array([sp.speed for sp in specs]) * (timeline.t_end - timeline.t_run)
+        height = mean_working_height(mesh, factor, qc0, uplift, s0, stretch)
+        q, nat, f = lumped.equilibrium(body, wire0, g, kj, uplift, uplift, height)
+        q_t, _, f_t = lumped.equilibrium(body, wire0, g, kj, touch, uplift, height)
         force, force_t = f[:, None], f_t[:, None]
         design = dict(nat, F_up=uplift, F_touch=touch)
     qc = qc0 + np.einsum("nik,nk->ni", sols, force)

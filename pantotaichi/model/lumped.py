@@ -47,15 +47,20 @@ def accelerations(ld: LumpedDef, design: dict, q, v, contact_force, uplift_force
 
 
 def equilibrium(ld: LumpedDef, wire0: np.ndarray, compliance: np.ndarray, kj: float,
-                uplift: np.ndarray, design_uplift: np.ndarray):
+                uplift: np.ndarray, design_uplift: np.ndarray, working_height=None):
     """Static state for uplift ``uplift`` with springs sized for ``design_uplift``.
 
     ``wire0`` (N,) is the unloaded wire height at the contact, ``compliance`` (N,) the
-    line's static compliance there. Returns (q (N,3), natural lengths dict, contact F (N,)).
+    line's static compliance there. The springs' natural lengths are set so that the
+    static contact force is ``design_uplift`` at ``working_height`` (N,), the loaded wire
+    height the pantograph works at — the mean over the line, as lumped models are set up
+    (equilibrium.mean_working_height); None: the loaded height at the contact itself.
+    Returns (q (N,3), natural lengths dict, contact F (N,)).
     """
     k = ld.stiffness
     f = design_uplift
-    y1 = wire0 + compliance * f + f / kj
+    height = wire0 + compliance * f if working_height is None else working_height
+    y1 = height + f / kj
     y3 = np.full_like(y1, BASE_HEIGHT)
     y2 = y3 + FRAME_SPACING
     nat = {"e1": y1 - y2 + f / k[0], "e2": y2 - y3 + f / k[1], "e3": y3.copy()}

@@ -133,6 +133,17 @@ def _fmt_value(v) -> str:
     return v if isinstance(v, str) else _f(v, "+.3g")
 
 
+def spare_length_md(sp: dict) -> list:
+    """Convergence in the line's spare length (beyond the paper; studies/response.py)."""
+    keys = ("eta_phi", "eta_sigma", "eta_U", "max", "min")
+    rows = [[str(r["trail_spans"]), *(_f(r[k]) for k in keys),
+             *(_f(r["change_vs_longest_pct"][k], "+.3f") for k in keys)] for r in sp["rows"]]
+    return ["## Spare length (beyond the paper)", "",
+            f"Spans of line beyond the last contact (`line.trail_spans`, used: {sp['trail_spans']}); changes vs the "
+            f"longest [%]. Largest change at the setting used: {sp['max_abs_change_pct_at_setting']:.3f} %.", ""] + \
+        _table(["spans", *keys, *(f"Δ{k} [%]" for k in keys)], rows)
+
+
 def budget_md(b: dict) -> list:
     """The fluctuation budget (studies/budget.py) and the run-in table."""
     out = ["## Fluctuation budget: which excitation each statistic rests on", "",
@@ -170,7 +181,10 @@ def write_report(summary: dict, figures: dict, path) -> str:
              "Our parameters are not the authors' (unpublished), so magnitudes differ; the "
              "directions table at the end says which effects keep the paper's sign; "
              "docs/studies.md discusses what explains the differences.", ""]
-    lines += table2_md(summary["table2"]) + table3_md(summary["table3"]) + sensitivity_md(summary["sensitivity"])
+    lines += table2_md(summary["table2"]) + table3_md(summary["table3"])
+    if summary.get("spare_length"):
+        lines += spare_length_md(summary["spare_length"])
+    lines += sensitivity_md(summary["sensitivity"])
     lines += optimisation_md(summary["optimisation"])
     lines += robustness_md(summary["table6"], summary["table7"], summary["table8"])
     if summary.get("budget"):

@@ -21,7 +21,7 @@ from .directions import directions
 from .objective import Penalty, Weights
 from .optimisation import run_optimisation
 from .report import write_report
-from .response import run_convergence, run_response
+from .response import run_convergence, run_response, run_spare_length
 from .robustness import run_cross_condition, run_seeds, weights_table
 from .runner import DESIGN_VARS, StudyConfig
 from .sensitivity import run_sensitivity
@@ -38,7 +38,7 @@ def run_all(cfg: StudyConfig, log=None, budget: bool = True) -> dict:
     """Every study of the paper; returns the raw study outputs and the step timings [s]."""
     times, out = {}, {}
     steps = (("response", lambda: run_response(cfg)), ("convergence", lambda: run_convergence(cfg)),
-             ("sensitivity", lambda: run_sensitivity(cfg)))
+             ("spare_length", lambda: run_spare_length(cfg)), ("sensitivity", lambda: run_sensitivity(cfg)))
     for name, fn in steps:
         t0 = time.perf_counter()
         out[name] = fn()
@@ -81,7 +81,8 @@ def summarise(raw: dict, cfg: StudyConfig, wall_s: float) -> dict:
             "sensitivity_ranking": sens["ranking"],
             "sensitivity": {k: v for k, v in sens.items() if k != "cases"},
             "optimisation": opt, "config": cfg.describe(), "step_wall_s": raw["times"], "wall_s": wall_s,
-            "params": record(EffectiveParams(cfg.params, cfg.params_label)), "budget": raw.get("budget")}
+            "params": record(EffectiveParams(cfg.params, cfg.params_label)), "budget": raw.get("budget"),
+            "spare_length": raw.get("spare_length")}
     out["directions"] = directions(out)
     return out
 

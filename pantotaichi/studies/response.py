@@ -6,6 +6,9 @@
 - :func:`run_convergence`: the adverse case with 4 and 8 beam elements per span at dt,
   and with 8 elements at dt/2 — the paper's "max step 0.2 vs 0.1 ms" becomes the fixed
   step of the ensemble engine halved. Changes are relative to the finest run.
+- :func:`run_spare_length` (beyond the paper): the third accuracy setting, the line's spare
+  length beyond the last contact (``line.trail_spans``): waves reflected from the far end
+  reach the contacts, so the indices converge as it grows (docs/scheme.md).
 """
 from __future__ import annotations
 
@@ -45,3 +48,22 @@ def run_convergence(cfg: StudyConfig, progress=None) -> dict:
         row["change_vs_finest_pct"] = {k: change_pct(row[k], ref[k]) for k in INDEX_KEYS}
     worst = max(abs(v) for row in rows for v in row["change_vs_finest_pct"].values())
     return {"table3": rows, "max_abs_change_pct": worst, "config": cfg.describe()}
+
+
+SPARE_SPANS = (2, 4, 8, 16)   # line.trail_spans of the spare-length check; the longest is the reference
+
+
+def run_spare_length(cfg: StudyConfig, spans=SPARE_SPANS, progress=None) -> dict:
+    """Indices of the study case against the spare length, changes vs the longest [%]."""
+    rows = []
+    for n in spans:
+        c = cfg.with_(params=replace(cfg.params, line=replace(cfg.params.line, trail_spans=n)))
+        r = run_specs(c, [spec(c)], progress)[0]
+        rows.append({"trail_spans": n, **{k: float(r.indices[k]) for k in INDEX_KEYS + FORCE_STATS}})
+    ref = rows[-1]
+    for row in rows:
+        row["change_vs_longest_pct"] = {k: change_pct(row[k], ref[k]) for k in INDEX_KEYS + FORCE_STATS}
+    used = cfg.params.line.trail_spans
+    at_default = next((r for r in rows if r["trail_spans"] == used), None)
+    worst = max(abs(v) for v in at_default["change_vs_longest_pct"].values()) if at_default else float("nan")
+    return {"rows": rows, "trail_spans": used, "max_abs_change_pct_at_setting": worst, "config": cfg.describe()}
