@@ -16,20 +16,36 @@ def bench(
     backend: str = typer.Option("cpu", help="cpu | gpu | cuda | vulkan | auto"),
     precision: str = typer.Option("f64", help="f64 | f32"),
     numpy_max_n: int = typer.Option(1024, help="largest N also run with the numpy baseline"),
+    reference_window: float = typer.Option(0.2, help="simulated time of the reference-path window \\[s]"),
+    reference_full: bool = typer.Option(True, "--reference-full/--no-reference-full",
+                                        help="also time the reference path over the full 2 s run (~1 min)"),
+    peak: bool = typer.Option(True, "--peak/--no-peak", help="measure the f64 peak (numpy matmul) for the fraction of peak"),
     params_spec: Optional[str] = PARAMS,
     json_out: bool = typer.Option(False, "--json", help="print a list of JSON records"),
 ):
     """Throughput (instance-seconds per wall-second) vs the reference and numpy paths."""
     from pantotaichi.bench import DEFAULT_SIZES, run_benchmark
-    if dt <= 0 or duration <= 0:
-        raise ValueError("dt and duration must be > 0")
+    if dt <= 0 or duration <= 0 or reference_window <= 0:
+        raise ValueError("dt, duration and reference-window must be > 0")
     recs = run_benchmark(tuple(sizes) if sizes else DEFAULT_SIZES, dt=dt, duration=duration, backend=backend,
                          precision=precision, numpy_max_n=numpy_max_n, params=load_params(params_spec).params,
+                         reference_duration=reference_window, reference_full=reference_full, peak=peak,
                          log=lambda m: err_console.print(m, highlight=False))
     if json_out:
         print_json(recs)
         return
-    typer.echo(f"{'N':>6} {'inst-s/s':>12} {'x reference':>12} {'x numpy':>9} {'compile s':>10}  backend")
+    typer.echo(f"{'N':>6} {'inst-s/s':>10} {'x ref':>8} {'x ref full':>10} {'x numpy':>8} {'GFlop/s':>8} "
+               f"{'of peak':>8} {'compile s':>9}  backend")
     for r in recs:
-        typer.echo(f"{r['n_instances']:>6} {r['instance_seconds_per_second']:>12.2f} "
-                   f"{r['speedup_vs_reference']:>12.0f} {r['speedup_vs_numpy']:>9.1f} {r['compile_s']:>10.2f}  {r['backend']}")
+        typer.echo(f"{r['n_instances']:>6} {r['instance_seconds_per_second']:>10.2f} {r['speedup_vs_reference']:>8.0f} "
+                   f"{r.get('speedup_vs_reference_full', float('nan')):>10.0f} {r['speedup_vs_numpy']:>8.1f} "
+                   f"{r['gflops']:>8.2f} {100 * r.get('fraction_of_peak', float('nan')):>7.1f}% "
+                   f"{r['compile_s']:>9.2f}  {r['backend']}")
+    r = recs[0]
+    if "reference_full_instance_seconds_per_second" in r:
+        typer.echo(f"reference path: {r['reference_window_s']:g} s window {1 / r['reference_instance_seconds_per_second']:.1f} s "
+                   f"per simulated s, full 2 s run {1 / r['reference_full_instance_seconds_per_second']:.1f} s "
+                   f"(full / window cost {r['reference_window_over_full_cost']:.2f})")
+    if "peak_gflops" in r:
+        typer.echo(f"f64 peak (numpy matmul, {r['peak_threads']} threads): {r['peak_gflops']:.1f} GFlop/s; "
+                   f"{r['flops_per_instance_step']} flops per instance-step (pantotaichi/bench/flops.py)")

@@ -1,0 +1,35 @@
+"""The benchmark's records (issue 11 item 1): current keys kept, the honest reference
+figure, counted flops and the fraction of the measured peak."""
+import math
+
+import pytest
+
+from pantotaichi.bench import _model, run_benchmark
+from pantotaichi.bench.flops import BEAM_PER_DOF, flops_per_instance_step
+from pantotaichi.bench.peak import measured_peak
+
+OLD_KEYS = {"n_instances", "instance_seconds_per_second", "numpy_instance_seconds_per_second",
+            "reference_instance_seconds_per_second", "speedup_vs_reference", "speedup_vs_numpy", "compile_s",
+            "backend", "precision", "dt", "n_dof"}
+
+
+def test_flop_count_of_the_benchmark_model():
+    m = _model(1, 0.05)
+    assert m.line.n_dof == 130 and flops_per_instance_step(m) == 11822     # the documented count
+    coarse = _model(1, 0.05, elements_per_span=2)     # the beam's share is linear in the dofs
+    assert flops_per_instance_step(m) - flops_per_instance_step(coarse) == BEAM_PER_DOF * (130 - coarse.line.n_dof)
+
+
+def test_records_keep_their_keys_and_gain_the_new_ones():
+    recs = run_benchmark(sizes=(2,), duration=0.02, numpy_duration=0.01, reference_duration=0.01,
+                         reference_full=False, peak=False)
+    r = recs[0]
+    assert OLD_KEYS <= set(r)
+    assert r["reference_window_s"] == 0.01 and r["flops_per_instance_step"] == 11822
+    assert r["gflops"] == pytest.approx(11822 * r["instance_seconds_per_second"] / r["dt"] / 1e9, rel=1e-12)
+    assert math.isfinite(r["speedup_vs_reference"]) and "fraction_of_peak" not in r
+
+
+def test_measured_peak_is_a_matmul_rate():
+    p = measured_peak(threads=1, n=256, repeats=2)
+    assert p["threads"] == 1 and p["gflops"] > 0.1 and p["seconds"] > 0
