@@ -20,13 +20,15 @@ from pantotaichi_cli.main import app
 README = Path(__file__).resolve().parents[1] / "README.md"
 # 0.05 s of running at 0.2 ms: 250 steps per instance instead of 3000
 SHORTER = {"run": ["--t-end", "3.05", "--window-start", "3.02", "--dt", "2e-4"],
-           "sweep": ["--t-end", "3.05", "--window-start", "3.02", "--dt", "2e-4", "--no-progress"]}
+           "sweep": ["--t-end", "3.05", "--window-start", "3.02", "--dt", "2e-4", "--no-progress"],
+           "calibrate": ["--n-scan", "4", "--no-refine", "--profile-points", "3", "--seeds", "1",
+                         "--elements-per-span", "2", "--dt", "2e-4", "--no-progress"]}
 
 
-def tour_commands(text: str) -> list:
-    """Command lines of the first ```bash block after the ``## Tour`` heading."""
-    section = text.split("\n## Tour", 1)
-    assert len(section) == 2, "README.md has no '## Tour' section"
+def tour_commands(text: str, heading: str = "## Tour") -> list:
+    """Command lines of the first ```bash block after the ``heading``."""
+    section = text.split("\n" + heading, 1)
+    assert len(section) == 2, f"README.md has no '{heading}' section"
     block = re.search(r"```bash\n(.*?)```", section[1], re.S)
     assert block, "the Tour section has no ```bash block"
     return [line.strip() for line in block.group(1).splitlines()
@@ -62,3 +64,25 @@ def test_tour_commands_run(tmp_path, monkeypatch):
         assert "Traceback" not in result.output
         assert result.stdout.strip(), f"{line} printed no results"
     assert (tmp_path / "recordings" / "tour_sweep.csv").read_text().count("\n") == 1 + 14
+
+
+def test_own_line_section_runs(tmp_path, monkeypatch):
+    """``## Your own line and pantograph``: a parameter file, a run with it, a sweep over a
+    line parameter, a calibration against measured statistics, the calibrated set."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "recordings").mkdir()
+    (tmp_path / "examples").symlink_to(README.parent / "examples")
+    lines = tour_commands(README.read_text(), "## Your own line and pantograph")
+    assert [shlex.split(c)[1] for c in lines] == ["params", "run", "sweep", "calibrate", "params"]
+    runner = CliRunner()
+    for line in lines:
+        argv = shlex.split(line)
+        result = runner.invoke(app, argv[1:] + SHORTER.get(argv[1], []))
+        assert result.exit_code == 0, f"{line}\n{result.output}"
+        assert "Traceback" not in result.output
+    from pantotaichi.params import load
+    assert load("myline.toml").params.line.span == 8.5
+    assert (tmp_path / "recordings" / "myline_sweep.csv").read_text().count("\n") == 1 + 6
+    calibrated = load("recordings/myline_calibration/calibrated.toml")
+    assert calibrated.params.line.span == 8.5            # calibrated on top of myline.toml
+    assert (tmp_path / "recordings" / "myline_calibration" / "profile.png").is_file()
