@@ -7,8 +7,8 @@ from pantotaichi.model import dynamics
 from pantotaichi.config import EngineConfig, ReferenceConfig
 from pantotaichi.engines import simulate
 from pantotaichi.engines.stability import UnstableTimeStep
-from pantotaichi.engines.taichi_engine import (_constants, _kernels, _ndarray, design_matrix,
-                                               init_backend, run_vector)
+from pantotaichi.engines.taichi_engine import _constants, _kernels, _ndarray, init_backend
+from pantotaichi.engines.taichi_kernels.layout import DESIGN, OutputRow, design_matrix, run_vector
 from pantotaichi.model import InstanceSpec, Timeline, build_model
 
 V120 = 120 / 3.6
@@ -55,6 +55,20 @@ def test_parity_with_numpy_rhs(variant):
     np.testing.assert_allclose(f_t, c["F"], rtol=1e-11, atol=1e-9)
     np.testing.assert_allclose(load_t, load, rtol=1e-11, atol=1e-9)
     np.testing.assert_allclose(acc_t, acc, rtol=1e-9, atol=1e-7 * np.max(np.abs(acc)))
+
+
+def test_kernel_layouts():
+    """Design columns are named after the model's design fields in order; an output row holds
+    every channel's columns exactly once."""
+    for variant, cols in DESIGN.items():
+        assert [getattr(cols, f.upper()) for f in cols.FIELDS] == list(range(cols.WIDTH))
+        m = build_model([InstanceSpec(speed=V120)], variant=variant, elements_per_span=1, timeline=SHORT)
+        assert set(cols.FIELDS) - {"speed"} <= set(m.design)
+    for k in (1, 2):
+        row = OutputRow(k)
+        used = [np.arange(row.width)[row.columns(ch)].tolist() for ch in ("strip_force", "pitch", "strip_height",
+                                                                          "contact_position", "friction")]
+        assert sorted(np.hstack(used).tolist()) == list(range(row.width))
 
 
 def test_agreement_with_reference(pair):

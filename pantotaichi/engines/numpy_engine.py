@@ -23,6 +23,7 @@ from scipy.linalg import cho_solve_banded, cholesky_banded
 from ..model import beam, dynamics
 from ..config import EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
+from .divergence import diverged, reason
 
 
 class BeamSolver:
@@ -103,13 +104,12 @@ def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool 
     for step in range(plan.n_steps):
         t = plan.time(step)
         qp, vp, qc, vc, c2 = imex_step(model, solver, qp, vp, qc, vc, t, dt)
-        bad = ~dead & (~np.all(np.isfinite(qp), axis=1) | ~np.all(np.isfinite(qc), axis=1)
-                       | (np.max(np.abs(c2["F"]), axis=1) > config.divergence_force))
-        if np.any(bad):
-            for i in np.nonzero(bad)[0]:
-                reasons[i] = f"diverged at t = {t + dt:.6f} s (dt = {dt:g} s)"
-            dead |= bad
-            qp[bad], vp[bad], qc[bad], vc[bad] = model.q_start[bad], 0.0, model.qc_start[bad], 0.0
+        bad = ~dead & diverged(qp, vp, qc, c2["F"], config.divergence_force)
+        for i in np.nonzero(bad)[0]:
+            reasons[i] = reason(plan.time(step + 1), dt)
+        dead |= bad
+        if np.any(dead):    # stopped instances restart from their start state every step: they stay finite
+            qp[dead], vp[dead], qc[dead], vc[dead] = model.q_start[dead], 0.0, model.qc_start[dead], 0.0
         if (step + 1) % plan.rec_every == 0:
             record(t + dt)
             sample = (step + 1) // plan.rec_every

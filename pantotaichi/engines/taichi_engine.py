@@ -18,6 +18,8 @@ from scipy.linalg import cholesky_banded
 from ..model import dynamics
 from ..config import EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
+from .divergence import reason
+from .taichi_kernels.layout import OutputRow, design_matrix, run_vector
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
@@ -73,33 +75,11 @@ def _constants(model, config) -> dict:
 
 
 def _kernels(consts: dict):
-    from .taichi_kernels import make_kernels
+    from .taichi_kernels.kernels import make_kernels
     key = repr(sorted(consts.items()))
     if key not in _STATE["kernels"]:
         _STATE["kernels"][key] = make_kernels(consts)
     return _STATE["kernels"][key]
-
-
-def design_matrix(model) -> np.ndarray:
-    """Per-instance kernel inputs (N, 9); column meaning in taichi_kernels.D_*."""
-    d, n = model.design, model.n_instances
-    out = np.zeros((n, 9))
-    out[:, 0] = model.speed
-    if model.variant == "multibody":
-        cols = ["l0", "lk", "kb", "cb", "F0s", "T0", "T0_touch", "phi1_ref"]
-    else:   # lumped: natural lengths in the l0/lk/kb slots, uplift forces in the T0 slots
-        cols = ["e1", "e2", "e3", None, None, "F_up", "F_touch", None]
-    for j, k in enumerate(cols, start=1):
-        if k is not None:
-            out[:, j] = d[k]
-    return out
-
-
-def run_vector(model) -> np.ndarray:
-    """Runtime protocol inputs: [s0, t_run, raise_time, raise?, element length]."""
-    tl = model.timeline
-    return np.array([model.s0, tl.t_run, tl.raise_time, 1.0 if tl.start == "raise" else 0.0,
-                     model.line.element_length])
 
 
 def _beam_arrays(model, dt):
@@ -121,6 +101,49 @@ def _ndarray(ti, arr, real):
     return a
 
 
+ADVANCE_ARRAYS = ("qp", "vp", "qc", "vc", "qc0", "w", "x", "des", "mu", "rough", "group", "sfac", "kband",
+                  "mband", "mfac", "dead", "out", "snap", "run")
+"""The ndarray arguments of the ``advance`` kernel, in order (taichi_kernels/kernels.py)."""
+
+
+def _advance_arrays(ti, model, dt, real, state, n_rec, n_snap) -> list:
+    """The ``advance`` kernel's ndarrays (in :data:`ADVANCE_ARRAYS` order) for the start
+    ``state`` = (q_p, q̇_p, q_c, q̇_c), room for ``n_rec`` output rows and ``n_snap`` snapshots."""
+    n, nnode = model.n_instances, model.line.n_dof // 2
+    kband, sfac, mband, mfac, group = _beam_arrays(model, dt)
+    arrays = dict(zip(("qp", "vp", "qc", "vc"), state))
+    arrays.update(qc0=model.qc0, w=np.zeros_like(model.qc0), x=np.zeros_like(model.qc0), des=design_matrix(model),
+                  mu=model.mu, rough=model.roughness, group=group, sfac=sfac, kband=kband, mband=mband, mfac=mfac,
+                  dead=np.zeros(n, np.int32), out=np.zeros((n, n_rec, OutputRow(model.n_contacts).width)),
+                  snap=np.zeros((n, n_snap, nnode)), run=run_vector(model))
+    return [_ndarray(ti, arrays[name], real) for name in ADVANCE_ARRAYS]
+
+
+def _stride(consts: dict, n: int) -> int:
+    """Iterations per instance of the ``advance`` loop (see its comment): spreads a small
+    ensemble over the CPU's cores; 1 on a GPU."""
+    return 1 if consts["block_dim"] > 1 else max(1, -(-2048 // n))
+
+
+def advance_states(model, state, t: float, n_steps: int, config: EngineConfig | None = None):
+    """Run the ``advance`` kernel ``n_steps`` steps of ``config.dt`` from ``state`` =
+    (q_p, q̇_p, q_c, q̇_c) (N, ·) at time t [s], recording nothing.
+
+    Returns the new state and ``dead`` (N,) (1 + index of the step an instance failed the
+    divergence test at, 0 if it did not): the Taichi twin of repeated
+    :func:`~pantotaichi.engines.numpy_engine.imex_step`, for the step-parity tests.
+    """
+    import taichi as ti
+    config = config or EngineConfig()
+    init_backend(config.backend, config.precision)
+    consts = _constants(model, config)
+    kern = _kernels(consts)
+    args = _advance_arrays(ti, model, config.dt, kern["real"], state, 1, 1)
+    kern["advance"](n_steps, 0, t, config.dt, n_steps + 1, 0, 0, 0, _stride(consts, model.n_instances), *args)
+    ti.sync()
+    return tuple(args[i].to_numpy() for i in range(4)), args[ADVANCE_ARRAYS.index("dead")].to_numpy()
+
+
 def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool = False,
                     progress=None, on_chunk=None) -> list:
     """Advance all instances in Taichi kernels; returns a list of :class:`Result`."""
@@ -131,25 +154,14 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
     consts = _constants(model, config)
     t0 = time.perf_counter()
     kern = _kernels(consts)
-    real = kern["real"]
-    n, nnode = model.n_instances, model.line.n_dof // 2
     snap_every = max(int(config.snapshot_every), 0)
     per_launch = _launch_steps(config, plan, snap_every)
     n_rec = per_launch // plan.rec_every
     n_snap = n_rec // snap_every if snap_every else 1
-    kband, sfac, mband, mfac, group = _beam_arrays(model, plan.dt)
-    arrays = {name: _ndarray(ti, a, real) for name, a in [
-        ("qp", model.q_start), ("vp", np.zeros_like(model.q_start)), ("qc", model.qc_start),
-        ("vc", np.zeros_like(model.qc_start)), ("qc0", model.qc0), ("w", np.zeros_like(model.qc0)),
-        ("x", np.zeros_like(model.qc0)), ("des", design_matrix(model)), ("mu", model.mu),
-        ("rough", model.roughness), ("group", group), ("sfac", sfac), ("kband", kband),
-        ("mband", mband), ("mfac", mfac), ("dead", np.zeros(n, np.int32)),
-        ("out", np.zeros((n, n_rec, kern["n_channels"]))), ("snap", np.zeros((n, n_snap, nnode))),
-        ("run", run_vector(model))]}
-    order = ["qp", "vp", "qc", "vc", "qc0", "w", "x", "des", "mu", "rough", "group", "sfac", "kband",
-             "mband", "mfac", "dead", "out", "snap", "run"]
-    args = [arrays[k] for k in order]
-    stride = 1 if consts["block_dim"] > 1 else max(1, -(-2048 // n))   # see taichi_kernels.advance
+    state = (model.q_start, np.zeros_like(model.q_start), model.qc_start, np.zeros_like(model.qc_start))
+    args = _advance_arrays(ti, model, plan.dt, kern["real"], state, n_rec, n_snap)
+    arrays = dict(zip(ADVANCE_ARRAYS, args))
+    stride = _stride(consts, model.n_instances)
     kern["advance"](0, 0, plan.t_start, plan.dt, plan.rec_every, snap_every, 0, 0, stride, *args)   # compile
     ti.sync()
     compile_s = time.perf_counter() - t0
@@ -167,7 +179,7 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
         ti.sync()
         done += steps
         out = arrays["out"].to_numpy()[:, : steps // plan.rec_every]
-        _split_channels(out, model.n_contacts, rec)
+        OutputRow(model.n_contacts).append_rows(out, rec)
         if snaps is not None:
             m = (done // plan.rec_every) // snap_every + 1 - len(snaps)
             snaps.extend(np.transpose(arrays["snap"].to_numpy()[:, :m], (1, 0, 2)))
@@ -177,12 +189,11 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
             progress(done, plan.n_steps)
     wall = time.perf_counter() - start
     dead = arrays["dead"].to_numpy()
-    reasons = [f"diverged at t = {plan.t_start + (d - 1) * plan.dt:.6f} s (dt = {plan.dt:g} s)" if d else ""
-               for d in dead]
+    reasons = [reason(plan.time(d - 1), plan.dt) if d else "" for d in dead]
     recs = {k: np.stack(v, axis=1) for k, v in rec.items()}
     snap_arr = np.stack(snaps, axis=1) if snaps is not None else None
     meta = {"engine": "taichi", "backend": arch, "dt": plan.dt, "precision": config.precision,
-            "wall_s": wall, "compile_s": compile_s, "n_instances": n,
+            "wall_s": wall, "compile_s": compile_s, "n_instances": model.n_instances,
             "scheme": "imex-heun-trapezoidal", "order": 2}
     return build_results(model, plan, recs, snap_arr, snap_every, dead > 0, reasons, meta, extended,
                          config.keep_histories)
@@ -201,14 +212,3 @@ def _initial_samples(model, snap_every):
     rec = {k: [o[k]] for k in CHANNELS}
     snaps = [qc[:, 0::2].copy()] if snap_every > 0 else None
     return rec, snaps
-
-
-def _split_channels(out, k, rec):
-    """Kernel output columns [F_0..F_k-1, φ4, y_s.., s.., μ..] → per-sample channel arrays."""
-    for r in range(out.shape[1]):
-        row = out[:, r]
-        rec["strip_force"].append(row[:, :k])
-        rec["pitch"].append(row[:, k])
-        rec["strip_height"].append(row[:, k + 1:2 * k + 1])
-        rec["contact_position"].append(row[:, 2 * k + 1:3 * k + 1])
-        rec["friction"].append(row[:, 3 * k + 1:4 * k + 1])

@@ -12,7 +12,7 @@ from . import contact, lumped, multibody, scenario
 
 def strip_coords(model, qp: np.ndarray) -> slice:
     """Slice of q_p holding the contact-point heights (strips or lumped head)."""
-    return slice(12, 14) if model.variant == "multibody" else slice(0, 1)
+    return multibody.STRIPS if model.variant == "multibody" else lumped.STRIPS
 
 
 def contacts(model, qp, vp, qc, vc, t: float) -> dict:

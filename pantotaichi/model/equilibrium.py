@@ -20,6 +20,14 @@ from ..params import G as GRAVITY
 
 _MAX_NEWTON = 30
 
+# unknowns z = [q_p, λ, T0] of the multibody solve; residual row j is the equation of unknown j
+# (row q_j: equilibrium of coordinate j; rows λ: the joint constraints; row T0: the force target)
+Z_Q = slice(0, mbm.N_COORDS)
+Z_LAM = slice(mbm.N_COORDS, mbm.N_COORDS + mbm.N_CONSTRAINTS)
+Z_T0 = mbm.N_COORDS + mbm.N_CONSTRAINTS
+N_Z = Z_T0 + 1
+BODY = mbm.BODY_COORDS
+
 
 def _line_response(mesh, factor, points, qc0):
     """Unloaded wire heights y_c0 (N,k), compliance G (N,k,k) and K⁻¹Nᵀ (N,n_dof,k)."""
@@ -43,18 +51,18 @@ def _line_response(mesh, factor, points, qc0):
 
 
 def _multibody_residual(mb, design, kj, yc0, comp, z, target):
-    q, lam, t0 = z[:, :14], z[:, 14:24], z[:, 24]
-    pen = q[:, 12:14] - yc0
+    q, lam, t0 = z[:, Z_Q], z[:, Z_LAM], z[:, Z_T0]
+    pen = q[:, mbm.STRIPS] - yc0
     a = np.eye(2) + kj * comp
     force = np.linalg.solve(a, kj * pen[..., None])[..., 0]
     zero = np.zeros_like(q)
     Q = mbm.generalised_force(mb, design, q, zero, force, np.zeros_like(force), t0)
     phi, jac, _ = mbm.constraint_terms(mb, q, zero)
     r = np.empty_like(z)
-    r[:, :12] = Q[:, :12] - np.einsum("nij,ni->nj", jac, lam)
-    r[:, 12:14] = Q[:, 12:14]
-    r[:, 14:24] = 1e4 * phi
-    r[:, 24] = force.sum(axis=1) - target
+    r[:, BODY] = Q[:, BODY] - np.einsum("nij,ni->nj", jac, lam)
+    r[:, mbm.STRIPS] = Q[:, mbm.STRIPS]
+    r[:, Z_LAM] = 1e4 * phi
+    r[:, Z_T0] = force.sum(axis=1) - target
     return r, force
 
 
@@ -66,14 +74,15 @@ def _multibody_guess(mb, design, kj, yc0, comp, target):
     fn = f + p.strip_mass * GRAVITY
     delta = (fn - design["F0s"][:, None]) / design["kb"][:, None]
     y4 = np.mean(ys + delta, axis=1) - design["lk"] - p.strip_thickness
-    q = np.zeros((n, 14))
-    q[:, :12] = mbm.frame_configuration(mb, mbm.phi1_for_pivot_height(mb, y4))
-    q[:, 12:14] = ys
+    q = np.zeros((n, mbm.N_COORDS))
+    q[:, BODY] = mbm.frame_configuration(mb, mbm.phi1_for_pivot_height(mb, y4))
+    q[:, mbm.STRIPS] = ys
     Q = mbm.generalised_force(mb, design, q, np.zeros_like(q), f, np.zeros_like(f), np.zeros(n))
     _, jac, _ = mbm.constraint_terms(mb, q, np.zeros_like(q))
-    a = np.concatenate([np.transpose(jac, (0, 2, 1)), np.zeros((n, 12, 1))], axis=2)
-    a[:, mbm.PHI1, 10] = -1.0
-    sol = np.einsum("nij,nj->ni", np.linalg.pinv(a), Q[:, :12])
+    # least squares for the tail (λ, T0) of z in Φ_qᵀλ − T0 e_φ1 = Q on the bodies' coordinates
+    a = np.concatenate([np.transpose(jac, (0, 2, 1)), np.zeros((n, mbm.N_BODY_COORDS, 1))], axis=2)
+    a[:, mbm.PHI1, mbm.N_CONSTRAINTS] = -1.0     # the column of T0, after the multipliers
+    sol = np.einsum("nij,nj->ni", np.linalg.pinv(a), Q[:, BODY])
     z = np.concatenate([q, sol], axis=1)
     return z
 
@@ -86,8 +95,8 @@ def multibody_equilibrium(mb, design, kj, yc0, comp, target):
         if np.max(np.abs(r)) < 1e-9:
             break
         h = 1e-7 * (1.0 + np.abs(z))
-        jac = np.empty((z.shape[0], 25, 25))
-        for j in range(25):
+        jac = np.empty((z.shape[0], N_Z, N_Z))
+        for j in range(N_Z):
             zp = z.copy()
             zp[:, j] += h[:, j]
             jac[:, :, j] = (_multibody_residual(mb, design, kj, yc0, comp, zp, target)[0] - r) / h[:, j:j + 1]
@@ -101,7 +110,7 @@ def multibody_equilibrium(mb, design, kj, yc0, comp, target):
                          "check the design parameters")
     if np.any(force <= 0):
         raise ValueError("static equilibrium has a strip out of contact: check l0, lk, kb, F0")
-    return z[:, :14], z[:, 24], force
+    return z[:, Z_Q], z[:, Z_T0], force
 
 
 def solve(variant, body, mesh, params, specs, s0, offsets, factor, qc0, timeline, roughness0):

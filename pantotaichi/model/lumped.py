@@ -16,7 +16,10 @@ import numpy as np
 
 from ..params import LumpedPantographParams
 
+HEAD, UPPER_FRAME, LOWER_FRAME = range(3)   # coordinates q = [y1 y2 y3]
 N_COORDS = 3
+STRIPS = slice(HEAD, HEAD + 1)   # the one contact point: the head
+CONTACT_COORDS = (HEAD,)         # coordinate of the contact point of contact i
 BASE_HEIGHT = 0.5      # lower-frame equilibrium height [m] (any value: only differences act)
 FRAME_SPACING = 0.3    # upper- minus lower-frame equilibrium height [m]
 
@@ -36,13 +39,14 @@ def build_lumped(p: LumpedPantographParams) -> LumpedDef:
 def accelerations(ld: LumpedDef, design: dict, q, v, contact_force, uplift_force):
     """q̈ (N,3) for contact force F (N,1) [N] and uplift F_up (N,) [N]."""
     k, c, m = ld.stiffness, ld.damping, ld.mass
-    s1 = k[0] * (q[:, 0] - q[:, 1] - design["e1"]) + c[0] * (v[:, 0] - v[:, 1])
-    s2 = k[1] * (q[:, 1] - q[:, 2] - design["e2"]) + c[1] * (v[:, 1] - v[:, 2])
-    s3 = k[2] * (q[:, 2] - design["e3"]) + c[2] * v[:, 2]
+    y1, y2, y3 = HEAD, UPPER_FRAME, LOWER_FRAME      # k[0], c[0], m[0] are k1, c1, m1 (of y1) ...
+    s1 = k[0] * (q[:, y1] - q[:, y2] - design["e1"]) + c[0] * (v[:, y1] - v[:, y2])
+    s2 = k[1] * (q[:, y2] - q[:, y3] - design["e2"]) + c[1] * (v[:, y2] - v[:, y3])
+    s3 = k[2] * (q[:, y3] - design["e3"]) + c[2] * v[:, y3]
     acc = np.empty_like(q)
-    acc[:, 0] = (-contact_force[:, 0] - s1) / m[0]
-    acc[:, 1] = (s1 - s2) / m[1]
-    acc[:, 2] = (s2 - s3 + uplift_force) / m[2]
+    acc[:, y1] = (-contact_force[:, 0] - s1) / m[0]
+    acc[:, y2] = (s1 - s2) / m[1]
+    acc[:, y3] = (s2 - s3 + uplift_force) / m[2]
     return acc
 
 
@@ -63,8 +67,8 @@ def equilibrium(ld: LumpedDef, wire0: np.ndarray, compliance: np.ndarray, kj: fl
     reach = nat["e3"] + nat["e2"] + nat["e1"]
     flex = 1 / k[0] + 1 / k[1] + 1 / k[2]
     force = (reach + uplift / k[2] - wire0) / (compliance + 1 / kj + flex)
-    q = np.empty((len(y1), 3))
-    q[:, 2] = nat["e3"] + (uplift - force) / k[2]
-    q[:, 1] = q[:, 2] + nat["e2"] - force / k[1]
-    q[:, 0] = q[:, 1] + nat["e1"] - force / k[0]
+    q = np.empty((len(y1), N_COORDS))
+    q[:, LOWER_FRAME] = nat["e3"] + (uplift - force) / k[2]
+    q[:, UPPER_FRAME] = q[:, LOWER_FRAME] + nat["e2"] - force / k[1]
+    q[:, HEAD] = q[:, UPPER_FRAME] + nat["e1"] - force / k[0]
     return q, nat, force

@@ -6,8 +6,9 @@ panhead frame (4), then the heights of the rear (1) and front (2) strip contact 
 Heights are measured from the ground pivot A of the lower arm.
 
 This file is the numpy twin of the Taichi kernel functions in
-``pantotaichi/engines/taichi_kernels.py``; ``tests/test_taichi_engine.py::test_parity_with_numpy_rhs``
-checks that both give the same accelerations at random states.
+``pantotaichi/engines/taichi_kernels/pantograph.py``; ``tests/test_taichi_engine.py::test_parity_with_numpy_rhs``
+checks that both give the same accelerations at random states. The coordinate, body and
+joint names below are the one home of the layout of q_p and λ (the kernels use them too).
 """
 from __future__ import annotations
 
@@ -17,11 +18,30 @@ import numpy as np
 
 from ..params import G, PantographParams
 
+# coordinates of q_p: body b has (x, y, φ) at 3b, 3b + 1, 3b + 2, then the two strip heights
+X1, Y1, PHI1, X2, Y2, PHI2, X3, Y3, PHI3, X4, Y4, PHI4, YS1, YS2 = range(14)
 N_COORDS = 14
-N_BODY_COORDS = 12
-N_CONSTRAINTS = 10
-Y4, PHI4, YS1, YS2 = 10, 11, 12, 13
-PHI1, PHI3 = 2, 8
+LOWER_ARM, LOWER_ROD, UPPER_ARM, PANHEAD = range(4)   # bodies 1–4
+N_BODIES = 4
+GROUND = -1                      # "body" of a joint side fixed to the ground
+N_BODY_COORDS = 3 * N_BODIES     # the rigid bodies' coordinates come first ...
+BODY_COORDS = slice(0, N_BODY_COORDS)
+STRIPS = slice(YS1, YS2 + 1)     # rear and front strip heights
+CONTACT_COORDS = (YS1, YS2)      # coordinate of the contact point of contact i (rear, front)
+
+# multipliers λ: x and y components of the five revolute joints A–E
+N_JOINTS = 5
+N_CONSTRAINTS = 2 * N_JOINTS
+
+
+def body_coords(body: int) -> tuple:
+    """Indices (x, y, φ) of ``body``'s centre-of-mass position and angle in q_p."""
+    return 3 * body, 3 * body + 1, 3 * body + 2
+
+
+def joint_rows(joint: int) -> tuple:
+    """Rows (x, y) of ``joint``'s constraint Φ_k in Φ, Φ_q, γ and λ."""
+    return 2 * joint, 2 * joint + 1
 
 
 @dataclass(frozen=True)
@@ -44,17 +64,18 @@ def build_multibody(p: PantographParams) -> MultibodyDef:
     inertia = [m[0] * a**2 / 12, m[1] * c**2 / 12, m[2] * (b + d) ** 2 / 12, p.panhead_inertia]
     mass = np.zeros(N_COORDS)
     weight = np.zeros(N_COORDS)
-    for j in range(4):
-        mass[3 * j: 3 * j + 2] = m[j]
-        mass[3 * j + 2] = inertia[j]
-        weight[3 * j + 1] = -m[j] * G
+    for j in range(N_BODIES):
+        x, y, phi = body_coords(j)
+        mass[x] = mass[y] = m[j]
+        mass[phi] = inertia[j]
+        weight[y] = -m[j] * G
     mass[YS1] = mass[YS2] = p.strip_mass
     weight[YS1] = weight[YS2] = -p.strip_mass * G
     # joints: A (ground–lower arm), B (ground–rod), C (lower arm–upper arm),
     # D (rod–upper arm), E (upper arm–panhead at the panhead reference point)
-    joint_a = np.array([0, 1, 0, 1, 2])
+    joint_a = np.array([LOWER_ARM, LOWER_ROD, LOWER_ARM, LOWER_ROD, UPPER_ARM])
     joint_ua = np.array([[-a / 2, 0], [-c / 2, 0], [a / 2, 0], [c / 2, 0], [b / 2, 0]])
-    joint_b = np.array([-1, -1, 2, 2, 3])
+    joint_b = np.array([GROUND, GROUND, UPPER_ARM, UPPER_ARM, PANHEAD])
     joint_ub = np.array([[0.0, 0.0], [p.rod_pivot_x, p.rod_pivot_y],
                          [-b / 2, 0], [-b / 2 - d, 0], [0.0, 0.0]])
     return MultibodyDef(p, mass, weight, joint_a, joint_ua, joint_b, joint_ub)
@@ -74,21 +95,22 @@ def constraint_terms(mb: MultibodyDef, q: np.ndarray, v: np.ndarray):
     Φ_k = r_a + R(φ_a)u_a − (r_b + R(φ_b)u_b) for joint k (ground: the fixed point).
     """
     n = q.shape[0]
-    phi = np.zeros((n, 10))
-    jac = np.zeros((n, 10, N_BODY_COORDS))
-    gam = np.zeros((n, 10))
-    for k in range(5):
-        rows = slice(2 * k, 2 * k + 2)
+    phi = np.zeros((n, N_CONSTRAINTS))
+    jac = np.zeros((n, N_CONSTRAINTS, N_BODY_COORDS))
+    gam = np.zeros((n, N_CONSTRAINTS))
+    for k in range(N_JOINTS):
+        row_x, row_y = joint_rows(k)
+        rows = slice(row_x, row_y + 1)
         for side, body, u in ((1.0, mb.joint_a[k], mb.joint_ua[k]), (-1.0, mb.joint_b[k], mb.joint_ub[k])):
-            if body < 0:
+            if body == GROUND:
                 phi[:, rows] += side * u
                 continue
-            i = 3 * body
-            ru, dru = _rot(q[:, i + 2], u)
-            phi[:, rows] += side * (q[:, i: i + 2] + ru)
-            jac[:, rows, i: i + 2] += side * np.eye(2)
-            jac[:, rows, i + 2] += side * dru
-            gam[:, rows] += side * ru * v[:, i + 2, None] ** 2
+            x, y, ang = body_coords(body)
+            ru, dru = _rot(q[:, ang], u)
+            phi[:, rows] += side * (q[:, x: y + 1] + ru)
+            jac[:, rows, x: y + 1] += side * np.eye(2)
+            jac[:, rows, ang] += side * dru
+            gam[:, rows] += side * ru * v[:, ang, None] ** 2
     return phi, jac, gam
 
 
@@ -173,13 +195,13 @@ def frame_configuration(mb: MultibodyDef, phi1: np.ndarray) -> np.ndarray:
     pe = pc + b * u3
     phi2 = np.arctan2(pd[:, 1] - pb[1], pd[:, 0] - pb[0])
     q = np.zeros((len(phi1), N_BODY_COORDS))
-    q[:, 0:2] = pc / 2
-    q[:, 2] = phi1
-    q[:, 3:5] = (pb + pd) / 2
-    q[:, 5] = phi2
-    q[:, 6:8] = (pc + pe) / 2
-    q[:, 8] = phi3
-    q[:, 9:11] = pe
+    q[:, X1:Y1 + 1] = pc / 2
+    q[:, PHI1] = phi1
+    q[:, X2:Y2 + 1] = (pb + pd) / 2
+    q[:, PHI2] = phi2
+    q[:, X3:Y3 + 1] = (pc + pe) / 2
+    q[:, PHI3] = phi3
+    q[:, X4:Y4 + 1] = pe
     return q
 
 
@@ -188,14 +210,14 @@ def phi1_for_pivot_height(mb: MultibodyDef, height: np.ndarray) -> np.ndarray:
     height = np.atleast_1d(np.asarray(height, dtype=float))
     lo = np.full_like(height, np.radians(22.0))
     hi = np.full_like(height, np.radians(60.0))
-    ylo = frame_configuration(mb, lo)[:, 10]
-    yhi = frame_configuration(mb, hi)[:, 10]
+    ylo = frame_configuration(mb, lo)[:, Y4]
+    yhi = frame_configuration(mb, hi)[:, Y4]
     if np.any((height < ylo) | (height > yhi)):
         raise ValueError(f"panhead height outside the frame's working range "
                          f"{ylo.min():.3f}–{yhi.max():.3f} m")
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        below = frame_configuration(mb, mid)[:, 10] < height
+        below = frame_configuration(mb, mid)[:, Y4] < height
         lo = np.where(below, mid, lo)
         hi = np.where(below, hi, mid)
     return 0.5 * (lo + hi)
@@ -211,9 +233,9 @@ def equivalent_head_mass(mb: MultibodyDef, phi1: float) -> dict:
     qa, qb = frame_configuration(mb, [phi1 - h]), frame_configuration(mb, [phi1 + h])
     dq = ((qb - qa) / (2 * h))[0]
     m = mb.mass[:N_BODY_COORDS]
-    vy = dq[10]
-    per_body = [(m[3 * j] * (dq[3 * j] ** 2 + dq[3 * j + 1] ** 2) + m[3 * j + 2] * dq[3 * j + 2] ** 2) / vy**2
-                for j in range(4)]
+    vy = dq[Y4]
+    per_body = [(m[x] * (dq[x] ** 2 + dq[y] ** 2) + m[phi] * dq[phi] ** 2) / vy**2
+                for x, y, phi in map(body_coords, range(N_BODIES))]
     p = mb.params
     return {"frame": sum(per_body[:3]), "panhead_frame": per_body[3],
             "head": per_body[3] + 2 * p.strip_mass, "total": sum(per_body) + 2 * p.strip_mass,

@@ -1,0 +1,25 @@
+"""Taichi kernels of the semi-implicit ensemble scheme (docs/scheme.md), in named pieces.
+
+Twin of the numpy physics (``model/multibody.py``, ``lumped.py``, ``contact.py``,
+``dynamics.py``) and of the step in ``numpy_engine.py``; ``tests/test_taichi_engine.py``
+checks parity of the right-hand side at random states and of whole steps from the same
+state. One thread per instance; each thread runs many time steps per launch (NOTES-API:
+fastest layout on the CPU), keeping the pantograph state in registers and the beam state
+in instance-major ndarrays.
+
+Pieces (each a factory of ``ti.func``s taking the compile-time constants ``c`` from
+``taichi_engine._constants``; Python ints and floats become compile-time constants):
+
+- :mod:`.layout` — columns of the design matrix, slots of the run vector, columns of an
+  output row (the one home of these layouts; no Taichi import);
+- :mod:`.contact` — moving contacts: positions, Hermite interpolation of the wire, penalty
+  law, friction (SPEC §2.1, §2.3);
+- :mod:`.multibody` — multibody pantograph: generalised force, joint constraints, reduced
+  multiplier system, unrolled Cholesky (SPEC §2.1);
+- :mod:`.pantograph` — uplift protocol, lumped chain (SPEC §6), choice of variant;
+- :mod:`.beam` — banded mat-vec and solve, the implicit beam stage, the velocity correction;
+- :mod:`.step` — one IMEX step, the divergence test (:mod:`..divergence`), a sample row;
+- :mod:`.kernels` — :func:`~.kernels.make_kernels`: the ``advance`` and ``evaluate`` kernels.
+
+This ``__init__`` imports nothing, so ``layout`` can be read without starting Taichi.
+"""

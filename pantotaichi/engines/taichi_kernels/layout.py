@@ -1,0 +1,88 @@
+"""Layouts of the arrays the Taichi kernels share with their driver (``taichi_engine.py``).
+
+The one home of: the columns of the per-instance design matrix (one set per pantograph
+variant), the slots of the run-protocol vector, and the columns of an output row (one
+recorded sample of one instance). Plain Python ints, so the kernels take them as
+compile-time constants; no Taichi import here.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..common import CHANNELS
+
+
+class MultibodyDesign:
+    """Columns of the multibody design matrix (N, WIDTH): speed [m/s] and ``model.design``."""
+
+    FIELDS = ("speed", "l0", "lk", "kb", "cb", "F0s", "T0", "T0_touch", "phi1_ref")
+    SPEED, L0, LK, KB, CB, F0S, T0, T0_TOUCH, PHI1_REF = range(len(FIELDS))
+    WIDTH = len(FIELDS)
+
+
+class LumpedDesign:
+    """Columns of the lumped design matrix: speed, natural lengths e1–e3 [m], uplift forces
+    F_up (full) and F_touch (start of the raise) [N]."""
+
+    FIELDS = ("speed", "e1", "e2", "e3", "F_up", "F_touch")
+    SPEED, E1, E2, E3, F_UP, F_TOUCH = range(len(FIELDS))
+    WIDTH = len(FIELDS)
+
+
+DESIGN = {"multibody": MultibodyDesign, "lumped": LumpedDesign}
+
+
+def design_matrix(model) -> np.ndarray:
+    """Per-instance kernel inputs (N, WIDTH) in the columns of ``DESIGN[model.variant]``."""
+    cols = DESIGN[model.variant]
+    out = np.zeros((model.n_instances, cols.WIDTH))
+    for j, name in enumerate(cols.FIELDS):
+        out[:, j] = model.speed if name == "speed" else model.design[name]
+    return out
+
+
+class Run:
+    """Slots of the run-protocol vector (shared by the ensemble)."""
+
+    S0, T_RUN, RAISE_TIME, RAISING, ELEMENT_LENGTH = range(5)
+    WIDTH = 5
+
+
+def run_vector(model) -> np.ndarray:
+    """[s0 [m], t_run [s], raise_time [s], 1 if the run starts with the raise else 0,
+    element length [m]] in the slots of :class:`Run`."""
+    tl = model.timeline
+    out = np.zeros(Run.WIDTH)
+    out[Run.S0], out[Run.T_RUN], out[Run.RAISE_TIME] = model.s0, tl.t_run, tl.raise_time
+    out[Run.RAISING] = 1.0 if tl.start == "raise" else 0.0
+    out[Run.ELEMENT_LENGTH] = model.line.element_length
+    return out
+
+
+class OutputRow:
+    """Columns of one output row of the ``advance`` kernel: the channels of
+    :data:`~pantotaichi.engines.common.CHANNELS` in that order, for ``k`` contacts:
+    strip force F_i [N] at ``strip_force + i``, pitch φ4 [rad] (0 for the lumped variant)
+    at ``pitch``, strip height y_s,i [m] at ``strip_height + i``, contact position s_i [m]
+    at ``contact_position + i``, friction coefficient μ_i at ``friction + i``."""
+
+    def __init__(self, n_contacts: int):
+        k = n_contacts
+        self.n_contacts = k
+        self.strip_force = 0
+        self.pitch = k
+        self.strip_height = k + 1
+        self.contact_position = 2 * k + 1
+        self.friction = 3 * k + 1
+        self.width = 4 * k + 1
+
+    def columns(self, channel: str):
+        """Column (pitch) or slice of columns (per-contact channels) of ``channel``."""
+        start = getattr(self, channel)
+        return start if channel == "pitch" else slice(start, start + self.n_contacts)
+
+    def append_rows(self, out: np.ndarray, rec: dict) -> None:
+        """Append each row of ``out`` (N, n_rows, width) to the per-sample lists ``rec[channel]``."""
+        for r in range(out.shape[1]):
+            for name in CHANNELS:
+                rec[name].append(out[:, r, self.columns(name)])

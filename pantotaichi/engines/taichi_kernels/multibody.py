@@ -1,0 +1,197 @@
+"""Kernel pieces of the multibody pantograph (SPEC §2.1); twin of ``model/multibody.py``.
+
+q̈_p from the reduced multiplier system (Φ_q M⁻¹ Φ_qᵀ) λ = Φ_q M⁻¹ Q − γ,
+γ = γ0 − 2α Φ̇ − β² Φ, q̈ = M⁻¹ (Q − Φ_qᵀ λ), assembled over the statically non-zero
+entries of Φ_q only and solved by an unrolled Cholesky factorisation. Coordinates,
+bodies and joints by the names of ``model/multibody.py``; every piece is a function of
+values (state, design row, forces), not of where they are stored.
+"""
+
+import taichi as ti
+
+from ...model import multibody as mbm
+from .layout import MultibodyDesign as D
+
+NB, NC = mbm.N_BODY_COORDS, mbm.N_CONSTRAINTS
+
+
+def joint_sides(c: dict) -> list:
+    """(row x, row y, sign, x, y, φ coordinates of the body (−1 for ground), u_x, u_y) for
+    both sides of every joint, in the order ``multibody.constraint_terms`` adds them."""
+    sides = []
+    for k in range(mbm.N_JOINTS):
+        rx, ry = mbm.joint_rows(k)
+        for sign, body, u in ((1.0, c["joint_a"][k], c["joint_ua"][k]), (-1.0, c["joint_b"][k], c["joint_ub"][k])):
+            coords = (-1, -1, -1) if body == mbm.GROUND else mbm.body_coords(int(body))
+            sides.append((rx, ry, sign) + tuple(coords) + (float(u[0]), float(u[1])))
+    return sides
+
+
+def jacobian_pattern(sides) -> list:
+    """Static sparsity of Φ_q: ``nz[row][coordinate]``."""
+    nz = [[False] * NB for _ in range(NC)]
+    for rx, ry, _sign, x, y, phi, _ux, _uy in sides:
+        if x >= 0:
+            nz[rx][x] = nz[rx][phi] = True
+            nz[ry][y] = nz[ry][phi] = True
+    return nz
+
+
+def sparsity(c: dict):
+    """Non-zeros of Φ_q as lists: the coordinates of each row, the rows of each body
+    coordinate, and ``common[r][r2]`` (r2 ≤ r): the coordinates rows r and r2 share."""
+    nz = jacobian_pattern(joint_sides(c))
+    row_cols = [[j for j in range(NB) if nz[r][j]] for r in range(NC)]
+    col_rows = [[r for r in range(NC) if nz[r][j]] for j in range(NB)]
+    common = [[[j for j in range(NB) if nz[r][j] and nz[r2][j]] for r2 in range(r + 1)] for r in range(NC)]
+    return row_cols, col_rows, common
+
+
+def make_cholesky_solve(n: int, real):
+    """``solve(a, b)``: x with a x = b for SPD n×n ``a`` (lower triangle filled), unrolled."""
+
+    @ti.func
+    def solve(a, b):
+        lo = ti.Matrix.zero(real, n, n)
+        for i in ti.static(range(n)):
+            for j in ti.static(range(i + 1)):
+                sm = a[i, j]
+                for k in ti.static(range(j)):
+                    sm -= lo[i, k] * lo[j, k]
+                if ti.static(i == j):
+                    lo[i, i] = ti.sqrt(sm)
+                else:
+                    lo[i, j] = sm / lo[j, j]
+        y = ti.Vector.zero(real, n)
+        for i in ti.static(range(n)):
+            sm = b[i]
+            for k in ti.static(range(i)):
+                sm -= lo[i, k] * y[k]
+            y[i] = sm / lo[i, i]
+        x = ti.Vector.zero(real, n)
+        for i in ti.static(range(n - 1, -1, -1)):
+            sm = y[i]
+            for k in ti.static(range(i + 1, n)):
+                sm -= lo[k, i] * x[k]
+            x[i] = sm / lo[i, i]
+        return x
+
+    return solve
+
+
+def make_generalised_force(c: dict, kt, uplift):
+    """``force(t, q, v, F, fr, d, run)``: Q_p with gravity, drive (uplift moment T0(t)),
+    spring boxes, balance spring, contact forces F and friction moments μF (SPEC §2.1)."""
+    bs, kr, cphi, phi40 = c["bs"], c["kr"], c["cphi"], c["phi40"]
+    drive_k, drive_c = c["kt"], c["ct"]
+    weight, vecp = c["weight"], kt.vecp
+    Y4, PHI4, YS1, YS2, PHI1, PHI3 = mbm.Y4, mbm.PHI4, mbm.YS1, mbm.YS2, mbm.PHI1, mbm.PHI3
+
+    @ti.func
+    def force(t, q, v, F, fr, d, run: ti.template()):
+        l0, lk, kb, cb, f0 = d[D.L0], d[D.LK], d[D.KB], d[D.CB], d[D.F0S]
+        c4, s4 = ti.cos(q[PHI4]), ti.sin(q[PHI4])
+        fn1 = f0 + kb * (q[Y4] - l0 * s4 + lk + bs - q[YS1]) + cb * (v[Y4] - l0 * c4 * v[PHI4] - v[YS1])
+        fn2 = f0 + kb * (q[Y4] + l0 * s4 + lk + bs - q[YS2]) + cb * (v[Y4] + l0 * c4 * v[PHI4] - v[YS2])
+        m_r = kr * (q[PHI4] - phi40) + cphi * v[PHI4]
+        Q = vecp(weight)
+        Q[PHI1] += uplift(t, d[D.T0], d[D.T0_TOUCH], run) - drive_k * (q[PHI1] - d[D.PHI1_REF]) - drive_c * v[PHI1]
+        Q[PHI3] += m_r
+        Q[Y4] -= fn1 + fn2
+        Q[PHI4] += l0 * c4 * (fn1 - fn2) + fr[0] * (q[YS1] - q[Y4]) + fr[1] * (q[YS2] - q[Y4]) - m_r
+        Q[YS1] += fn1 - F[0]
+        Q[YS2] += fn2 - F[1]
+        return Q
+
+    return force
+
+
+def make_constraints(c: dict, kt):
+    """``constraints(q, v)`` → Φ, Φ_q, γ0 of the five revolute joints (as
+    ``multibody.constraint_terms``)."""
+    sides, real = joint_sides(c), kt.real
+
+    @ti.func
+    def rot(phi, ux, uy):
+        cph, sph = ti.cos(phi), ti.sin(phi)
+        return cph * ux - sph * uy, sph * ux + cph * uy, -sph * ux - cph * uy, cph * ux - sph * uy
+
+    @ti.func
+    def constraints(q, v):
+        jac = ti.Matrix.zero(real, NC, NB)
+        phi = ti.Vector.zero(real, NC)
+        gam = ti.Vector.zero(real, NC)
+        for side in ti.static(sides):
+            rx, ry, sg, x, y, ang, ux, uy = ti.static(*side)
+            if ti.static(x < 0):
+                phi[rx] += sg * ux
+                phi[ry] += sg * uy
+            else:
+                ru_x, ru_y, dru_x, dru_y = rot(q[ang], ux, uy)
+                phi[rx] += sg * (q[x] + ru_x)
+                phi[ry] += sg * (q[y] + ru_y)
+                jac[rx, x] += sg
+                jac[ry, y] += sg
+                jac[rx, ang] += sg * dru_x
+                jac[ry, ang] += sg * dru_y
+                w2 = v[ang] * v[ang]
+                gam[rx] += sg * ru_x * w2
+                gam[ry] += sg * ru_y * w2
+        return phi, jac, gam
+
+    return constraints
+
+
+def make_reduced_system(c: dict, kt):
+    """``reduced(jac, phi, gam, v, Q)`` → lower triangle of Φ_q M⁻¹ Φ_qᵀ and
+    Φ_q M⁻¹ Q − γ with Baumgarte's γ = γ0 − 2α Φ̇ − β² Φ, over the non-zeros of Φ_q."""
+    row_cols, _col_rows, common = sparsity(c)
+    inv_mass, alpha, beta, real = [1.0 / m for m in c["mass"]], c["baum_alpha"], c["baum_beta"], kt.real
+
+    @ti.func
+    def reduced(jac, phi, gam, v, Q):
+        rhs = ti.Vector.zero(real, NC)
+        for r in ti.static(range(NC)):
+            phidot = 0.0
+            for j in ti.static(row_cols[r]):
+                phidot += jac[r, j] * v[j]
+                rhs[r] += jac[r, j] * Q[j] * inv_mass[j]
+            rhs[r] -= gam[r] - 2 * alpha * phidot - beta * beta * phi[r]
+        a_mat = ti.Matrix.zero(real, NC, NC)
+        for r in ti.static(range(NC)):
+            for r2 in ti.static(range(r + 1)):
+                sm = 0.0
+                for j in ti.static(common[r][r2]):
+                    sm += jac[r, j] * jac[r2, j] * inv_mass[j]
+                a_mat[r, r2] = sm
+        return a_mat, rhs
+
+    return reduced
+
+
+def make_multibody(c: dict, kt, uplift):
+    """``acc(t, q, v, F, fr, d, run)``: q̈_p of the multibody pantograph (SPEC §2.1)."""
+    force = make_generalised_force(c, kt, uplift)
+    constraints = make_constraints(c, kt)
+    reduced = make_reduced_system(c, kt)
+    solve = make_cholesky_solve(NC, kt.real)
+    _row_cols, col_rows, _common = sparsity(c)
+    inv_mass, vecp = [1.0 / m for m in c["mass"]], kt.vecp
+
+    @ti.func
+    def acc(t, q, v, F, fr, d, run: ti.template()):
+        Q = force(t, q, v, F, fr, d, run)
+        phi, jac, gam = constraints(q, v)
+        a_mat, rhs = reduced(jac, phi, gam, v, Q)
+        lam = solve(a_mat, rhs)
+        out = vecp(0.0)
+        for j in ti.static(range(NB)):         # q̈ = M⁻¹ (Q − Φ_qᵀ λ) on the bodies
+            sm = Q[j]
+            for r in ti.static(col_rows[j]):
+                sm -= jac[r, j] * lam[r]
+            out[j] = sm * inv_mass[j]
+        for j in ti.static((mbm.YS1, mbm.YS2)):  # the strips carry no joint
+            out[j] = Q[j] * inv_mass[j]
+        return out
+
+    return acc
