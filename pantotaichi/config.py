@@ -30,7 +30,7 @@ class EngineConfig:
     snapshot_every: int = 10    # beam snapshot every n output samples (0: none)
     keep_histories: bool = True
     steps_per_launch: int = 1000  # time steps per kernel launch (one progress tick)
-    divergence_force: float = 1e5  # |F| above this [N] flags an instance as diverged
+    divergence_force: float = 1e5  # |F| above this [N] flags an instance as diverged (engines/divergence.py)
     check_stability: bool = True  # refuse a dt above the stability limit before running
 
     def validate(self) -> None:

@@ -116,11 +116,12 @@ def test_divergence_flagged_at_the_same_step(variant, bound):
 
 
 def test_unstable_dt_diverges_at_the_same_step():
-    """kb far above what dt resolves (run with the dt check off): both engines flag that
-    instance at the same time, and only it."""
-    specs = [InstanceSpec(speed=V120), InstanceSpec(speed=V120, kb=5e8), InstanceSpec(speed=V120, scenario="adverse")]
-    model = build_model(specs, elements_per_span=2, timeline=Timeline(t_end=3.1, window_start=3.05))
-    cfg = EngineConfig(dt=2e-4, check_stability=False)
+    """An instance run at an unstable dt (spring-box damping cb = 1e4 N s/m: c/m_s ≈ 5300 1/s
+    puts h λ ≈ −5 outside Heun's real interval [−2, 0] at dt = 1 ms; the dt check off): both
+    engines flag it at the same time, and only it."""
+    specs = [InstanceSpec(speed=V120), InstanceSpec(speed=V120, cb=1e4), InstanceSpec(speed=V120, scenario="adverse")]
+    model = build_model(specs, elements_per_span=2, timeline=Timeline(t_end=3.2, window_start=3.1))
+    cfg = EngineConfig(dt=1e-3, check_stability=False)
     res = {engine: simulate(model, engine, cfg) for engine in ("numpy", "taichi")}
     for engine, rs in res.items():
         assert [r.status for r in rs] == ["ok", "diverged", "ok"], engine

@@ -4,7 +4,8 @@
 ``numpy``: the semi-implicit scheme vectorised over the ensemble with numpy;
 ``taichi``: the same scheme in Taichi kernels, one instance per thread.
 
-The scheme (docs/scheme.md) owns its stability limit (:mod:`.stability`).
+The scheme (docs/scheme.md) owns its stability limit (:mod:`.stability`); both ensemble
+engines flag a blown-up instance by one criterion (:mod:`.divergence`).
 """
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Pieces shared by the ensemble engines: step plan, divergence flags, result assembly."""
+"""Pieces shared by the ensemble engines: step plan, result assembly, live chunks (their shared
+divergence criterion is :mod:`.divergence`)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
