@@ -1,9 +1,9 @@
 """Taichi kernels of the semi-implicit ensemble scheme (docs/scheme.md), in named pieces.
 
 Twin of the numpy physics (``model/multibody.py``, ``lumped.py``, ``contact.py``,
-``dynamics.py``) and of the step in ``numpy_engine.py``; ``tests/test_taichi_engine.py``
-checks parity of the right-hand side at random states and of whole steps from the same
-state. One thread per instance; each thread runs many time steps per launch (NOTES-API:
+``dynamics.py``) and of the step in ``numpy_engine.py``: ``tests/test_taichi_engine.py``
+checks parity of the right-hand side at random states, ``tests/test_step_parity.py`` of
+whole steps from the same state and of the divergence test. One thread per instance; each thread runs many time steps per launch (NOTES-API:
 fastest layout on the CPU), keeping the pantograph state in registers and the beam state
 in instance-major ndarrays.
 
@@ -21,5 +21,8 @@ Pieces (each a factory of ``ti.func``s taking the compile-time constants ``c`` f
 - :mod:`.step` — one IMEX step, the divergence test (:mod:`..divergence`), a sample row;
 - :mod:`.kernels` — :func:`~.kernels.make_kernels`: the ``advance`` and ``evaluate`` kernels.
 
-This ``__init__`` imports nothing, so ``layout`` can be read without starting Taichi.
+This ``__init__`` imports nothing, so ``layout`` can be read without starting Taichi. The
+kernel modules have no ``from __future__ import annotations``: Taichi reads the
+annotations (``ti.template()``) as objects. Statement order matters to the last bit under
+Taichi's fast math (docs/scheme.md, "Layout and backends").
 """

@@ -2,9 +2,8 @@
 ``model/dynamics.contacts``.
 
 The beam arrays (``qc``, ``vc``, instance-major ndarrays) are read through
-:func:`wire_dot`; everything else a contact needs comes in as values (the instance's
-design row ``d``, its pantograph state ``q``, ``v``), so a variant that stores the state
-differently replaces only the loads.
+:func:`wire_dot`, the design matrix as ``des[s_inst, column]``; the pantograph state
+``q``, ``v`` comes in as values.
 """
 
 import taichi as ti
@@ -47,17 +46,17 @@ def wire_dot(x: ti.template(), s_inst, b, n):
 
 
 def make_strip_offset(c: dict):
-    """``offset(i, d)``: contact i's position relative to the reference point [m]
+    """``offset(i, des, s_inst)``: contact i's position relative to the reference point [m]
     (multibody: ∓l0 for the rear / front strip; lumped: its one contact at 0)."""
     if c["variant"] == "multibody":
         l0 = DESIGN["multibody"].L0
 
         @ti.func
-        def offset(i: ti.template(), d):
-            return (2 * i - 1) * d[l0]
+        def offset(i: ti.template(), des: ti.template(), s_inst):
+            return (2 * i - 1) * des[s_inst, l0]
     else:
         @ti.func
-        def offset(i: ti.template(), d):
+        def offset(i: ti.template(), des: ti.template(), s_inst):
             return 0.0
     return offset
 
@@ -83,9 +82,9 @@ def make_one_contact(c: dict):
         xi = s / le - e
         n = hermite(xi, le)
         b = 2 * e
+        yc = wire_dot(qc, s_inst, b, n)
         r, slope = interp(rough, s_inst, s)
-        wire = wire0 + wire_dot(qc, s_inst, b, n) + r
-        delta = ys - wire
+        delta = ys - (wire0 + yc + r)
         f = kj * delta
         if ti.static(cj > 0):
             f += cj * (vs - wire_velocity(s_inst, b, xi, n, qc, vc, speed, slope, moving, le))
@@ -93,6 +92,7 @@ def make_one_contact(c: dict):
         if delta > 0:
             force = ti.max(f, 0.0)
         m, _slope = interp(mu, s_inst, s)
+        wire = wire0 + yc + r
         fric = 0.0
         if moving:
             fric = m * force
@@ -102,7 +102,7 @@ def make_one_contact(c: dict):
 
 
 def make_contact(c: dict, kt):
-    """``contact(s_inst, t, q, v, d, qc, vc, mu, rough, run)`` → F, friction μF (0 before t_r),
+    """``contact(s_inst, t, q, v, des, qc, vc, mu, rough, run)`` → F, friction μF (0 before t_r),
     elements, shape functions (k, 4), μ, positions s and wire heights of the k contacts."""
     cols = DESIGN[c["variant"]]
     k, real, veck, coords = kt.k, kt.real, kt.veck, kt.contact_coords
@@ -110,9 +110,9 @@ def make_contact(c: dict, kt):
     one_contact = make_one_contact(c)
 
     @ti.func
-    def contact(s_inst, t, q, v, d, qc: ti.template(), vc: ti.template(), mu: ti.template(),
+    def contact(s_inst, t, q, v, des: ti.template(), qc: ti.template(), vc: ti.template(), mu: ti.template(),
                 rough: ti.template(), run: ti.template()):
-        speed = d[cols.SPEED]
+        speed = des[s_inst, cols.SPEED]
         le = run[Run.ELEMENT_LENGTH]
         moving = t >= run[Run.T_RUN]
         travel = speed * ti.max(t - run[Run.T_RUN], 0.0)
@@ -120,7 +120,7 @@ def make_contact(c: dict, kt):
         el = ti.Vector([0] * k)
         nm = ti.Matrix.zero(real, k, 4)
         for i in ti.static(range(k)):
-            s = run[Run.S0] + travel + offset(i, d)
+            s = run[Run.S0] + travel + offset(i, des, s_inst)
             force[i], fric[i], el[i], n, muv[i], wire[i] = one_contact(
                 s_inst, s, q[coords[i]], v[coords[i]], speed, moving, qc, vc, mu, rough, le, qc.shape[1] // 2 - 1)
             sv[i] = s

@@ -9,15 +9,15 @@ import taichi as ti
 
 from .beam import make_beam_stages
 from .contact import make_contact
-from .layout import DESIGN, OutputRow
+from .layout import OutputRow
 from .pantograph import make_pantograph
 from .step import make_divergence_check, make_imex_step, make_record
 from .typedefs import kernel_types
 
 
-def make_row_loads(kt, width: int):
+def make_row_loads(kt):
     """``load_q(a, s_inst)``: row s_inst of an (N, n_p) array as a state vector;
-    ``store_q(a, s_inst, q)``: back; ``load_design(des, s_inst)``: the design row (width)."""
+    ``store_q(a, s_inst, q)``: back."""
     n_p = kt.n_p
 
     @ti.func
@@ -29,11 +29,7 @@ def make_row_loads(kt, width: int):
         for j in ti.static(range(n_p)):
             a[s_inst, j] = q[j]
 
-    @ti.func
-    def load_design(des: ti.template(), s_inst):
-        return ti.Vector([des[s_inst, j] for j in ti.static(range(width))], dt=kt.real)
-
-    return load_q, store_q, load_design
+    return load_q, store_q
 
 
 def make_run_instance(c: dict, kt, contact, panto_acc, beam_stages, loads):
@@ -42,7 +38,7 @@ def make_run_instance(c: dict, kt, contact, panto_acc, beam_stages, loads):
     imex_step = make_imex_step(kt, contact, panto_acc, beam_stages)
     diverged = make_divergence_check(c, kt)
     record = make_record(c, kt, contact)
-    load_q, store_q, load_design = loads
+    load_q, store_q = loads
     beta_r = c["rayleigh_beta"]
 
     @ti.func
@@ -52,19 +48,19 @@ def make_run_instance(c: dict, kt, contact, panto_acc, beam_stages, loads):
                      mu: ti.template(), rough: ti.template(), group: ti.template(), sfac: ti.template(),
                      kband: ti.template(), mband: ti.template(), mfac: ti.template(), dead: ti.template(),
                      out: ti.template(), snap: ti.template(), run: ti.template()):
-        q, v, d, g = load_q(qp, s_inst), load_q(vp, s_inst), load_design(des, s_inst), group[s_inst]
+        q, v, g = load_q(qp, s_inst), load_q(vp, s_inst), group[s_inst]
         cw = 0.5 * dt * beta_r + 0.25 * dt * dt
         for kk in range(n_steps):
             if dead[s_inst] == 0:
                 step = step0 + kk
                 t = t_start + step * dt
-                q, v, F2, wire2, mu2, s2 = imex_step(s_inst, g, t, dt, cw, q, v, d, qc, vc, qc0, w, x, kband,
+                q, v, F2, wire2, mu2, s2 = imex_step(s_inst, g, t, dt, cw, q, v, des, qc, vc, qc0, w, x, kband,
                                                      mband, sfac, mfac, mu, rough, run)
                 if diverged(s_inst, q, v, F2, qc) == 1:
-                    dead[s_inst] = step + 2     # 1 + index of the step that failed
+                    dead[s_inst] = step + 2     # 0: alive; failure time t_start + (dead − 1) dt
                 elif (step + 1) % rec_every == 0:
                     sample = (step + 1) // rec_every
-                    record(out, snap, s_inst, sample - sample0, sample, snap_every, snap0, t + dt, q, v, d, qc,
+                    record(out, snap, s_inst, sample - sample0, sample, snap_every, snap0, t + dt, q, v, des, qc,
                            vc, mu, rough, run, wire2, mu2, s2)
         store_q(qp, s_inst, q)
         store_q(vp, s_inst, v)
@@ -79,7 +75,7 @@ def make_kernels(c: dict) -> dict:
     arr1, arr2, arr3, iarr1 = kt.arr1, kt.arr2, kt.arr3, kt.iarr1
     contact, panto_acc = make_contact(c, kt), make_pantograph(c, kt)
     beam_stages = make_beam_stages(c, kt)
-    loads = make_row_loads(kt, DESIGN[c["variant"]].WIDTH)
+    loads = make_row_loads(kt)
     run_instance = make_run_instance(c, kt, contact, panto_acc, beam_stages, loads)
     block = c.get("block_dim", 1)   # CPU: 1 instance per task (all cores busy); GPU: threads per block
 
@@ -108,16 +104,16 @@ def make_kernels(c: dict) -> dict:
 def make_evaluate(kt, contact, panto_acc, scatter, loads):
     """The ``evaluate`` kernel: right-hand-side pieces at given states (parity test)."""
     arr1, arr2 = kt.arr1, kt.arr2
-    load_q, store_q, load_design = loads
+    load_q, store_q = loads
 
     @ti.kernel
     def evaluate(t: kt.real, qp: arr2, vp: arr2, qc: arr2, vc: arr2, des: arr2, mu: arr2, rough: arr2,
                  acc: arr2, force: arr2, load: arr2, run: arr1):
         """Accelerations q̈_p, contact forces F and beam loads Q_c at the states (qp, vp, qc, vc)."""
         for s_inst in range(qp.shape[0]):
-            q, v, d = load_q(qp, s_inst), load_q(vp, s_inst), load_design(des, s_inst)
-            F, fr, el, nm, _mu, _s, _wire = contact(s_inst, t, q, v, d, qc, vc, mu, rough, run)
-            store_q(acc, s_inst, panto_acc(t, q, v, F, fr, d, run))
+            q, v = load_q(qp, s_inst), load_q(vp, s_inst)
+            F, fr, el, nm, _mu, _s, _wire = contact(s_inst, t, q, v, des, qc, vc, mu, rough, run)
+            store_q(acc, s_inst, panto_acc(s_inst, t, q, v, F, fr, des, run))
             for i in ti.static(range(kt.k)):
                 force[s_inst, i] = F[i]
             for i in range(qc.shape[1]):

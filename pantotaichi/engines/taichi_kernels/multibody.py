@@ -3,8 +3,8 @@
 q̈_p from the reduced multiplier system (Φ_q M⁻¹ Φ_qᵀ) λ = Φ_q M⁻¹ Q − γ,
 γ = γ0 − 2α Φ̇ − β² Φ, q̈ = M⁻¹ (Q − Φ_qᵀ λ), assembled over the statically non-zero
 entries of Φ_q only and solved by an unrolled Cholesky factorisation. Coordinates,
-bodies and joints by the names of ``model/multibody.py``; every piece is a function of
-values (state, design row, forces), not of where they are stored.
+bodies and joints by the names of ``model/multibody.py``; the state and forces come in
+as values, the design as ``des[s_inst, column]``.
 """
 
 import taichi as ti
@@ -80,7 +80,7 @@ def make_cholesky_solve(n: int, real):
 
 
 def make_generalised_force(c: dict, kt, uplift):
-    """``force(t, q, v, F, fr, d, run)``: Q_p with gravity, drive (uplift moment T0(t)),
+    """``force(s_inst, t, q, v, F, fr, des, run)``: Q_p with gravity, drive (uplift moment T0(t)),
     spring boxes, balance spring, contact forces F and friction moments μF (SPEC §2.1)."""
     bs, kr, cphi, phi40 = c["bs"], c["kr"], c["cphi"], c["phi40"]
     drive_k, drive_c = c["kt"], c["ct"]
@@ -88,14 +88,16 @@ def make_generalised_force(c: dict, kt, uplift):
     Y4, PHI4, YS1, YS2, PHI1, PHI3 = mbm.Y4, mbm.PHI4, mbm.YS1, mbm.YS2, mbm.PHI1, mbm.PHI3
 
     @ti.func
-    def force(t, q, v, F, fr, d, run: ti.template()):
-        l0, lk, kb, cb, f0 = d[D.L0], d[D.LK], d[D.KB], d[D.CB], d[D.F0S]
+    def force(s_inst, t, q, v, F, fr, des: ti.template(), run: ti.template()):
+        l0, lk, kb, cb, f0 = (des[s_inst, D.L0], des[s_inst, D.LK], des[s_inst, D.KB], des[s_inst, D.CB],
+                              des[s_inst, D.F0S])
         c4, s4 = ti.cos(q[PHI4]), ti.sin(q[PHI4])
         fn1 = f0 + kb * (q[Y4] - l0 * s4 + lk + bs - q[YS1]) + cb * (v[Y4] - l0 * c4 * v[PHI4] - v[YS1])
         fn2 = f0 + kb * (q[Y4] + l0 * s4 + lk + bs - q[YS2]) + cb * (v[Y4] + l0 * c4 * v[PHI4] - v[YS2])
         m_r = kr * (q[PHI4] - phi40) + cphi * v[PHI4]
         Q = vecp(weight)
-        Q[PHI1] += uplift(t, d[D.T0], d[D.T0_TOUCH], run) - drive_k * (q[PHI1] - d[D.PHI1_REF]) - drive_c * v[PHI1]
+        Q[PHI1] += (uplift(t, des, s_inst, D.T0, D.T0_TOUCH, run) - drive_k * (q[PHI1] - des[s_inst, D.PHI1_REF])
+                    - drive_c * v[PHI1])
         Q[PHI3] += m_r
         Q[Y4] -= fn1 + fn2
         Q[PHI4] += l0 * c4 * (fn1 - fn2) + fr[0] * (q[YS1] - q[Y4]) + fr[1] * (q[YS2] - q[Y4]) - m_r
@@ -149,7 +151,16 @@ def make_reduced_system(c: dict, kt):
     inv_mass, alpha, beta, real = [1.0 / m for m in c["mass"]], c["baum_alpha"], c["baum_beta"], kt.real
 
     @ti.func
+    def weighted_dot(jac, r: ti.template(), r2: ti.template()):
+        """(Φ_q M⁻¹ Φ_qᵀ)[r, r2] over the coordinates rows r and r2 share."""
+        sm = 0.0
+        for j in ti.static(common[r][r2]):
+            sm += jac[r, j] * jac[r2, j] * inv_mass[j]
+        return sm
+
+    @ti.func
     def reduced(jac, phi, gam, v, Q):
+        a_mat = ti.Matrix.zero(real, NC, NC)
         rhs = ti.Vector.zero(real, NC)
         for r in ti.static(range(NC)):
             phidot = 0.0
@@ -157,20 +168,15 @@ def make_reduced_system(c: dict, kt):
                 phidot += jac[r, j] * v[j]
                 rhs[r] += jac[r, j] * Q[j] * inv_mass[j]
             rhs[r] -= gam[r] - 2 * alpha * phidot - beta * beta * phi[r]
-        a_mat = ti.Matrix.zero(real, NC, NC)
-        for r in ti.static(range(NC)):
             for r2 in ti.static(range(r + 1)):
-                sm = 0.0
-                for j in ti.static(common[r][r2]):
-                    sm += jac[r, j] * jac[r2, j] * inv_mass[j]
-                a_mat[r, r2] = sm
+                a_mat[r, r2] = weighted_dot(jac, r, r2)
         return a_mat, rhs
 
     return reduced
 
 
 def make_multibody(c: dict, kt, uplift):
-    """``acc(t, q, v, F, fr, d, run)``: q̈_p of the multibody pantograph (SPEC §2.1)."""
+    """``acc(s_inst, t, q, v, F, fr, des, run)``: q̈_p of the multibody pantograph (SPEC §2.1)."""
     force = make_generalised_force(c, kt, uplift)
     constraints = make_constraints(c, kt)
     reduced = make_reduced_system(c, kt)
@@ -179,8 +185,8 @@ def make_multibody(c: dict, kt, uplift):
     inv_mass, vecp = [1.0 / m for m in c["mass"]], kt.vecp
 
     @ti.func
-    def acc(t, q, v, F, fr, d, run: ti.template()):
-        Q = force(t, q, v, F, fr, d, run)
+    def acc(s_inst, t, q, v, F, fr, des: ti.template(), run: ti.template()):
+        Q = force(s_inst, t, q, v, F, fr, des, run)
         phi, jac, gam = constraints(q, v)
         a_mat, rhs = reduced(jac, phi, gam, v, Q)
         lam = solve(a_mat, rhs)

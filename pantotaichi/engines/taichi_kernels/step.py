@@ -15,7 +15,7 @@ def make_imex_step(kt, contact, panto_acc, beam_stages):
     implicit_stage, load_change, finish, _scatter = beam_stages
 
     @ti.func
-    def imex_step(s_inst, g, t, dt, cw, q, v, d, qc: ti.template(), vc: ti.template(), qc0: ti.template(),
+    def imex_step(s_inst, g, t, dt, cw, q, v, des: ti.template(), qc: ti.template(), vc: ti.template(), qc0: ti.template(),
                   w: ti.template(), x: ti.template(), kband: ti.template(), mband: ti.template(),
                   sfac: ti.template(), mfac: ti.template(), mu: ti.template(), rough: ti.template(),
                   run: ti.template()):
@@ -28,8 +28,8 @@ def make_imex_step(kt, contact, panto_acc, beam_stages):
             qs, vs = q, v
             if stage == 1:
                 qs, vs = q2, v2
-            F, fr, el, nm, muv, sv, wire = contact(s_inst, ts, qs, vs, d, qc, vc, mu, rough, run)
-            a = panto_acc(ts, qs, vs, F, fr, d, run)
+            F, fr, el, nm, muv, sv, wire = contact(s_inst, ts, qs, vs, des, qc, vc, mu, rough, run)
+            a = panto_acc(s_inst, ts, qs, vs, F, fr, des, run)
             if stage == 0:      # stage 1 forces; implicit beam; Heun predictor of the pantograph
                 implicit_stage(s_inst, g, dt, cw, el, nm, F, qc, vc, qc0, w, x, kband, mband, sfac)
                 a1, F1, el1, nm1 = a, F, el, nm
@@ -78,23 +78,24 @@ def make_record(c: dict, kt, contact):
     has_pitch = pitch is not None
 
     @ti.func
-    def sample_forces(s_inst, t, q, v, d, qc: ti.template(), vc: ti.template(), mu: ti.template(),
+    def sample_forces(s_inst, t, q, v, des: ti.template(), qc: ti.template(), vc: ti.template(), mu: ti.template(),
                       rough: ti.template(), run: ti.template(), wire2, mu2, s2):
         # the beam is already final at stage 2, so only the strip heights change (the damped
         # law needs the full contact call)
         F, muv, sv = veck(0.0), mu2, s2
         if ti.static(cj > 0):
-            F, _fr, _el, _nm, muv, sv, _wire = contact(s_inst, t, q, v, d, qc, vc, mu, rough, run)
+            F, _fr, _el, _nm, muv, sv, _wire = contact(s_inst, t, q, v, des, qc, vc, mu, rough, run)
         else:
             for i in ti.static(range(k)):
                 F[i] = ti.max(kj * (q[coords[i]] - wire2[i]), 0.0)
         return F, muv, sv
 
     @ti.func
-    def record(out: ti.template(), snap: ti.template(), s_inst, row, sample, snap_every, snap0, t, q, v, d,
+    def record(out: ti.template(), snap: ti.template(), s_inst, row, sample, snap_every, snap0, t, q, v,
+               des: ti.template(),
                qc: ti.template(), vc: ti.template(), mu: ti.template(), rough: ti.template(),
                run: ti.template(), wire2, mu2, s2):
-        F, muv, sv = sample_forces(s_inst, t, q, v, d, qc, vc, mu, rough, run, wire2, mu2, s2)
+        F, muv, sv = sample_forces(s_inst, t, q, v, des, qc, vc, mu, rough, run, wire2, mu2, s2)
         for i in ti.static(range(k)):
             out[s_inst, row, row_of.strip_force + i] = F[i]
             out[s_inst, row, row_of.strip_height + i] = q[coords[i]]
