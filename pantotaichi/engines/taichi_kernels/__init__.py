@@ -3,9 +3,9 @@
 Twin of the numpy physics (``model/multibody.py``, ``lumped.py``, ``contact.py``,
 ``dynamics.py``) and of the step in ``numpy_engine.py``: ``tests/test_taichi_engine.py``
 checks parity of the right-hand side at random states, ``tests/test_step_parity.py`` of
-whole steps from the same state and of the divergence test. One thread per instance; each thread runs many time steps per launch (NOTES-API:
-fastest layout on the CPU), keeping the pantograph state in registers and the beam state
-in instance-major ndarrays.
+whole steps from the same state and of the divergence test. One thread per instance;
+each thread runs many time steps per launch (NOTES-API: fastest layout on the CPU),
+keeping the pantograph state in registers and the beam state in instance-major ndarrays.
 
 Pieces (each a factory of ``ti.func``s taking the compile-time constants ``c`` from
 ``taichi_engine._constants``; Python ints and floats become compile-time constants):

@@ -82,6 +82,8 @@ def make_one_contact(c: dict):
         xi = s / le - e
         n = hermite(xi, le)
         b = 2 * e
+        # statements in the order of the numpy twin and of earlier kernels: under fast math
+        # the order fixes the rounding (docs/scheme.md), so results stay bitwise the same
         yc = wire_dot(qc, s_inst, b, n)
         r, slope = interp(rough, s_inst, s)
         delta = ys - (wire0 + yc + r)

@@ -15,8 +15,8 @@ def make_imex_step(kt, contact, panto_acc, beam_stages):
     implicit_stage, load_change, finish, _scatter = beam_stages
 
     @ti.func
-    def imex_step(s_inst, g, t, dt, cw, q, v, des: ti.template(), qc: ti.template(), vc: ti.template(), qc0: ti.template(),
-                  w: ti.template(), x: ti.template(), kband: ti.template(), mband: ti.template(),
+    def imex_step(s_inst, g, t, dt, cw, q, v, des: ti.template(), qc: ti.template(), vc: ti.template(),
+                  qc0: ti.template(), w: ti.template(), x: ti.template(), kband: ti.template(), mband: ti.template(),
                   sfac: ti.template(), mfac: ti.template(), mu: ti.template(), rough: ti.template(),
                   run: ti.template()):
         a1, F1, el1, nm1 = vecp(0.0), veck(0.0), ti.Vector([0] * k), ti.Matrix.zero(real, k, 4)
