@@ -24,5 +24,8 @@ Pieces (each a factory of ``ti.func``s taking the compile-time constants ``c`` f
 This ``__init__`` imports nothing, so ``layout`` can be read without starting Taichi. The
 kernel modules have no ``from __future__ import annotations``: Taichi reads the
 annotations (``ti.template()``) as objects. Statement order matters to the last bit under
-Taichi's fast math (docs/scheme.md, "Layout and backends").
+Taichi's fast math (docs/scheme.md, "Layout and backends"). Local vectors and matrices are
+passed to ``ti.func``s by value: passing them as ``ti.template()`` (by reference) saved
+little compile time and changed the lumped variant's results with ``fast_math=False``
+(Taichi 1.7.4); only ndarrays are templates.
 """

@@ -151,14 +151,6 @@ def make_reduced_system(c: dict, kt):
     inv_mass, alpha, beta, real = [1.0 / m for m in c["mass"]], c["baum_alpha"], c["baum_beta"], kt.real
 
     @ti.func
-    def weighted_dot(jac, r: ti.template(), r2: ti.template()):
-        """(Φ_q M⁻¹ Φ_qᵀ)[r, r2] over the coordinates rows r and r2 share."""
-        sm = 0.0
-        for j in ti.static(common[r][r2]):
-            sm += jac[r, j] * jac[r2, j] * inv_mass[j]
-        return sm
-
-    @ti.func
     def reduced(jac, phi, gam, v, Q):
         a_mat = ti.Matrix.zero(real, NC, NC)
         rhs = ti.Vector.zero(real, NC)
@@ -168,8 +160,11 @@ def make_reduced_system(c: dict, kt):
                 phidot += jac[r, j] * v[j]
                 rhs[r] += jac[r, j] * Q[j] * inv_mass[j]
             rhs[r] -= gam[r] - 2 * alpha * phidot - beta * beta * phi[r]
-            for r2 in ti.static(range(r + 1)):
-                a_mat[r, r2] = weighted_dot(jac, r, r2)
+            for r2 in ti.static(range(r + 1)):      # (a ti.func here would copy jac per entry)
+                sm = 0.0
+                for j in ti.static(common[r][r2]):
+                    sm += jac[r, j] * jac[r2, j] * inv_mass[j]
+                a_mat[r, r2] = sm
         return a_mat, rhs
 
     return reduced
