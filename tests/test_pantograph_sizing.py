@@ -17,8 +17,8 @@ def test_pivot_moves_nearly_vertically(mb):
     """(a) horizontal excursion of E over the working range 1.2–1.7 m below 10 mm."""
     heights = np.linspace(1.2, 1.7, 11)
     q = mbm.frame_configuration(mb, mbm.phi1_for_pivot_height(mb, heights))
-    np.testing.assert_allclose(q[:, 10], heights, atol=1e-9)
-    assert np.ptp(q[:, 9]) < 0.010
+    np.testing.assert_allclose(q[:, mbm.Y4], heights, atol=1e-9)
+    assert np.ptp(q[:, mbm.X4]) < 0.010
 
 
 def test_uplift_moment_gives_static_uplift():
