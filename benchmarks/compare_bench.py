@@ -57,8 +57,12 @@ def _run(checkout: str, args: list, cold: bool) -> str:
 
 
 def run_bench(checkout: str, sizes, duration: float, cold: bool) -> list:
-    """Bench records of ``checkout`` (a list of dicts, one per size)."""
+    """Bench records of ``checkout`` (a list of dicts, one per size). A bench that measures the
+    full reference run and the f64 peak (newer checkouts) is told not to: only the kernel's
+    throughput is compared here."""
     args = ["-c", CLI, "bench", "--json", "--numpy-max-n", "0", "--duration", str(duration)]
+    if "--reference-full" in _run(checkout, ["-c", CLI, "bench", "--help"], False):
+        args += ["--no-reference-full", "--no-peak"]
     for n in sizes:
         args += ["--n", str(n)]
     out = _run(checkout, args, cold)
