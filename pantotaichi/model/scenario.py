@@ -61,6 +61,9 @@ def correlated_field(n_samples: int, spacing: float, correlation_length: float, 
     """Correlated Gaussian field, shape (n_samples,): max|η| = 1 (``normalise="max"``) or
     unit sample RMS (``"rms"``).
 
+    The statistics that normalise it are those of the first ``FIELD_LENGTH`` [m]: beyond, the
+    same stream goes on (and max|η| may exceed 1 there; μ is clipped to [μmin, μmax] anyway).
+
     ``wavelength`` λ_c > 0 modulates the Gaussian kernel by cos(2π x/λ_c): a band-pass field
     whose spectrum is centred on the wavenumber 2π/λ_c with the Gaussian's width (correlation
     ≈ exp(−Δs²/(2ℓ²))·cos(2πΔs/λ_c) for λ_c ≪ ℓ); 0 keeps the low-pass field."""
@@ -73,10 +76,14 @@ def correlated_field(n_samples: int, spacing: float, correlation_length: float, 
         k = k * np.cos(2 * np.pi * x * spacing / wavelength)
     white = rng.standard_normal(n_samples + 2 * half)
     g = np.convolve(white, k / np.sqrt(np.sum(k**2)), mode="valid")
+    # normalised over the first FIELD_LENGTH only: the generator's stream is sequential, so a
+    # longer field extends the same one and a line longer than FIELD_LENGTH (long run-ins,
+    # spare length) sees the same field where they overlap
+    ref = g[: min(len(g), int(np.ceil(FIELD_LENGTH / spacing)) + 2)]
     if normalise == "rms":
-        g = g - g.mean()
-        return g / np.sqrt(np.mean(g**2))
-    return g / np.max(np.abs(g))
+        g = g - ref.mean()
+        return g / np.sqrt(np.mean((ref - ref.mean()) ** 2))
+    return g / np.max(np.abs(ref))
 
 
 def wire_irregularity(line_length: float, spacing: float, rms: float, correlation: float, seed: int,
