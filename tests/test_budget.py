@@ -45,3 +45,19 @@ def test_run_in_table_is_over_one_stretch_of_line(budget):
             assert abs(r["actual_run_in_s"] - r["run_in_s"]) <= 0.5 * span / v + 1e-9
             assert r["actual_run_in_s"] + r["extra_spans"] * span / v == pytest.approx(1.0)
     assert RUN_IN == (0.2, 1.0, 3.0, 10.0)
+
+
+def test_second_band_counts_as_the_wire_irregularity():
+    """With only band 2 of r(s) on (the paper preset's long-wave band), the budget still
+    switches the irregularity off for its nominal line and lists it as a source."""
+    cfg = quick_config("taichi").with_(timeline=Timeline(t_end=3.5, window_start=3.2), elements_per_span=2)
+    line = replace(cfg.params.line, wire_irregularity_rms=0.0, wire_irregularity2_rms=3e-3,
+                   wire_irregularity2_wavelength=12.0, wire_irregularity2_correlation=16.0)
+    cfg = cfg.with_(params=replace(cfg.params, line=line))
+    b = run_budget(cfg, speeds_kmh=(120.0,), cases=("baseline",), run_in=(0.2,))
+    (point,) = b["points"]
+    assert list(point["sources"]) == ["nominal line", "start transient", "wire irregularity"]
+    assert b["irregularity2_rms"] == 3e-3
+    # the nominal line has no irregularity at all: the band's share is most of the variance
+    assert point["sources"]["wire irregularity"]["eta_sigma"] > 3 * point["sources"]["nominal line"]["eta_sigma"]
+    assert point["quadrature_sum"]["eta_sigma"] == pytest.approx(point["full"]["eta_sigma"], rel=1e-12)

@@ -47,12 +47,14 @@ def test_objective_by_hand():
 
 
 def test_merged_launch_equals_separate_launches():
-    """Candidates that differ in array-only fields (irregularity, support stiffness, friction)
+    """Candidates that differ in array-only fields (irregularity bands, support stiffness, friction)
     share one launch; every instance's statistics equal its own launch's (same arithmetic)."""
     base = load().params
     cands = [{"line": {"wire_irregularity_rms": 1e-3, "wire_irregularity_correlation": 3.0}},
              {"line": {"support_stiffness": 6e4}, "friction": {"adverse_mu0": 0.5}},
-             {"line": {"support_stiffness": 6e7, "wire_irregularity_rms": 3.5e-3}}]
+             {"line": {"support_stiffness": 6e7, "wire_irregularity_rms": 3.5e-3}},
+             {"line": {"wire_irregularity2_rms": 3e-3, "wire_irregularity2_wavelength": 12.0,
+                       "wire_irregularity2_correlation": 16.0}}]
     models = []
     for ov in cands:
         _, model_params, spec_kw, key = split_candidate(base, ov, "test")

@@ -98,7 +98,7 @@ BAD_FILES = [
     (TARGETS.replace("[case.statistics]", "[case.statistics"), "malformed TOML"),
     (TARGETS.replace("speed = 80", "sped = 80"), "did you mean 'speed'"),
     (TARGETS.replace("speed = 80", "speed = 900"), "case 80 km/h: speed = 900 km/h is outside the valid range"),
-    (TARGETS.replace("min = 69.64", "min = 0"), "measured value must be finite and non-zero"),
+    (TARGETS.replace("min = 69.64", "min = 0"), "relative errors need a non-zero measured value or an explicit scale"),
     (TARGETS.replace("weight = 2", "weight = -1"), "must be a finite number ≥ 0"),
     (TARGETS.replace('name = "80 km/h"', 'name = "80 km/h"\nscenario = "adverce"'), "did you mean 'adverse'"),
     (TARGETS.replace("window_start = 3.1", "window_start = 3.4"), "window_start < t_end"),

@@ -6,7 +6,7 @@ parameters and their unit box), :mod:`.objective` (residuals and J), :mod:`.batc
 (candidates sharing launches), :mod:`.evaluate` (candidates → ensembles → statistics),
 :mod:`.method` (scan, refinement, profiles), :mod:`.result`, :mod:`.figures`, :mod:`.outputs`.
 """
-from .free import FreeParameter, parse_free, parse_free_list
+from .free import FreeParameter, ScaleParameter, parse_free, parse_free_list
 from .method import calibrate
 from .objective import OBJECTIVES
 from .outputs import FILES, check_out_dir, write_outputs
@@ -14,6 +14,6 @@ from .result import CalibrationResult
 from .setup import CalibrationSetup
 from .targets import STATISTICS, Case, CalibrationTargets, Target, default_seeds, load_targets
 
-__all__ = ["FreeParameter", "parse_free", "parse_free_list", "calibrate", "OBJECTIVES", "FILES",
+__all__ = ["FreeParameter", "ScaleParameter", "parse_free", "parse_free_list", "calibrate", "OBJECTIVES", "FILES",
            "check_out_dir", "write_outputs", "CalibrationResult", "CalibrationSetup", "STATISTICS", "Case",
            "CalibrationTargets", "Target", "default_seeds", "load_targets"]

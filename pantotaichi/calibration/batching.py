@@ -6,7 +6,7 @@ that differ only in those can share a launch:
 
 - *spec-routed*: the spring-box values and the static uplift are :class:`InstanceSpec`
   fields (``l0 lk kb cb F0 static_uplift``); a candidate sets them per instance, as a sweep does;
-- *array-only*: the wire irregularity (``line.wire_irregularity_*``), the support height
+- *array-only*: the wire irregularity (both bands, ``line.wire_irregularity*``), the support height
   irregularity, every ``support.*`` and ``friction.*`` value (but the sample spacing) only
   shape the per-instance fields (roughness, support heights and factor, μ samples), and
   the support stiffness only ever enters as α_s·k_s,0 — so a candidate's k_s,0 becomes a
@@ -30,8 +30,9 @@ SPEC_ROUTED = {**{("pantograph", f): k for k, f in DESIGN_FIELDS.items()},
                ("pantograph", "static_uplift"): "static_uplift"}
 """(group, field) → the :class:`InstanceSpec` field that carries it per instance."""
 
-ARRAY_ONLY = {"line": ("wire_irregularity_rms", "wire_irregularity_correlation", "height_irregularity",
-                       "support_stiffness"),
+ARRAY_ONLY = {"line": ("wire_irregularity_rms", "wire_irregularity_correlation", "wire_irregularity_wavelength",
+                       "wire_irregularity2_rms", "wire_irregularity2_correlation", "wire_irregularity2_wavelength",
+                       "height_irregularity", "support_stiffness"),
               "support": tuple(field_names(type(Parameters().support))),
               "friction": tuple(n for n in field_names(type(Parameters().friction)) if n != "sample_spacing")}
 """Fields whose only effect is on per-instance arrays of the model (module doc)."""

@@ -121,7 +121,8 @@ class Evaluator:
         """Build the candidate's models (one per case) into ``groups`` keyed by what a launch shares."""
         s = self.setup
         try:
-            full, model_params, spec_kw, key = split_candidate(s.start.params, overrides(s.free, cand.values),
+            full, model_params, spec_kw, key = split_candidate(s.start.params,
+                                                               overrides(s.free, cand.values, s.start.params),
                                                                "calibration candidate")
             cand.params = full
             cand.stats = [None] * len(self.cases)
@@ -191,8 +192,10 @@ def _duration(model) -> float:
 
 def _max_l0(setup) -> float:
     """Largest strip half-spacing any candidate can have [m] (sizes every candidate's line alike)."""
-    l0 = setup.start.params.pantograph.half_spacing
+    base = setup.start.params
+    l0 = base.pantograph.half_spacing
     for f in setup.free:
-        if (f.group, f.field) == ("pantograph", "half_spacing"):
-            l0 = max(l0, f.hi)
+        b = f.field_bounds("pantograph", "half_spacing", base)
+        if b is not None:
+            l0 = max(l0, b[1])
     return l0

@@ -20,21 +20,29 @@ from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: 
 
 from ..studies.figures_histories import DPI  # noqa: E402
 
+MAX_COLUMNS = 3
+"""Panels per row (more free parameters wrap onto further rows)."""
+
 
 def profile_figure(result, path) -> str:
     """Write the profile PNG of a :class:`~.result.CalibrationResult` to ``path``."""
     s, obj = result.setup, result.setup.objective
     d = len(s.free)
-    fig, axes = plt.subplots(1, d, figsize=(max(5.2 * d, 8.0), 4.6), squeeze=False)
+    ncols = min(d, MAX_COLUMNS)
+    nrows = math.ceil(d / ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(max(5.2 * ncols, 8.0), 4.0 * nrows + 0.6), squeeze=False)
     ident = result.identified() if result.profiles else {}
     env = result.envelopes()
     j_best = result.J
-    for j, (f, ax) in enumerate(zip(s.free, axes[0])):
+    flat = axes.ravel()
+    for j, (f, ax) in enumerate(zip(s.free, flat)):
         _panel(ax, result, j, f, env[f.name], ident.get(f.name), j_best, obj)
+    for ax in flat[d:]:
+        ax.set_visible(False)
     fig.suptitle(f"calibration profile ({obj} objective): {s.targets.name or s.targets.source}", fontsize=10)
-    handles, labels = axes[0][0].get_legend_handles_labels()
+    handles, labels = flat[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=7, frameon=False)
-    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    fig.tight_layout(rect=(0, 0.6 / (4.0 * nrows + 0.6), 1, 1))
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return str(path)
@@ -80,7 +88,8 @@ def _panel(ax, result, j, f, env, ident, j_best, obj) -> None:
     if len(shown) and math.isfinite(j_best):
         top = min(float(np.max(shown)), max(3 * 100 * j_best, 100 * j_best + 30.0))
         ax.set_ylim(0, 1.05 * max(top, 100 * j_best + 1.0))
-    ax.set(xlabel=f"{f.name} [{f.unit}]", ylabel=f"J ({obj}) [%]")
+    label = f.name if not f.name.startswith("scale:") else "factor on " + ", ".join(n for _, n in f.fields)
+    ax.set(xlabel=f"{label} [{f.unit}]", ylabel=f"J ({obj}) [%]")
     ax.set_title(_title(f, ident), fontsize=9)
     ax.grid(alpha=0.3)
 

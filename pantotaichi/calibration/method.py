@@ -65,7 +65,7 @@ def calibrate(setup, progress=None, log=None) -> CalibrationResult:
     t0 = time.perf_counter()
     ev = Evaluator(setup, progress)
     free, obj = setup.free, setup.objective
-    start_x = tuple(min(max(getattr(getattr(setup.start.params, f.group), f.field), f.lo), f.hi) for f in free)
+    start_x = tuple(min(max(f.start_value(setup.start.params), f.lo), f.hi) for f in free)
     start = ev.evaluate([tuple(f.unit_coordinate(x) for f, x in zip(free, start_x))], "start", [start_x])[0]
     if start.status.startswith("invalid") or start.status.startswith("unstable"):
         raise ValueError(f"the starting parameters cannot be run: {start.status}")

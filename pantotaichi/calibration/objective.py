@@ -3,13 +3,17 @@
 For target k (a statistic of a case) with measured value y_k, weight w_k and model values
 m_ks over the seeds s = 1..S (the random-field realisations of the case):
 
-- seed mean m̄_k = (1/S) Σ_s m_ks, relative error e_k = (m̄_k − y_k) / |y_k|;
+- seed mean m̄_k = (1/S) Σ_s m_ks, relative error e_k = (m̄_k − y_k) / |y_k| — or, for a
+  tolerant or one-sided target, its deviation beyond the tolerance over its scale
+  (:meth:`~.targets.Target.error`);
 - ``rms`` (default): J = sqrt(Σ_k w_k e_k² / Σ_k w_k) over the targets of every case — the
   weighted RMS of the relative errors of the seed-averaged statistics;
 - ``mean-max`` (the criterion of the project's first calibration, docs/parameters.md):
   per case, the mean over its seeds of max_k (w_k / max_j w_j) |m_ks − y_k| / |y_k|, then
   the mean over the cases — one realisation's worst statistic, averaged over realisations;
-- ``worst`` = max_k |e_k| is reported with either.
+- ``worst``: J = max_k (w_k / max_j w_j) |e_k| — the worst relative error of the
+  seed-averaged statistics (the plain max_k |e_k| when the weights are equal), reported
+  with every objective.
 
 A candidate with a diverged or failed instance scores J = +inf. :func:`seed_jackknife`
 estimates how much of J is the luck of the seeds (leave-one-seed-out standard error).
@@ -20,20 +24,23 @@ import math
 
 import numpy as np
 
-OBJECTIVES = ("rms", "mean-max")
+OBJECTIVES = ("rms", "mean-max", "worst")
 
 
 def relative_errors(case, stats: np.ndarray) -> tuple:
-    """(e_k of the seed means (n_targets,), per-seed relative errors (n_targets, n_seeds))."""
-    y = np.array([t.measured for t in case.targets])
-    per_seed = (stats - y[:, None]) / np.abs(y)[:, None]
-    return (stats.mean(axis=1) - y) / np.abs(y), per_seed
+    """(e_k of the seed means (n_targets,), per-seed errors (n_targets, n_seeds)): each
+    target's :meth:`~.targets.Target.error` (plain relative errors unless tolerant/one-sided)."""
+    stats = np.asarray(stats, float)
+    e = np.array([t.error(stats[k].mean()) for k, t in enumerate(case.targets)], float)
+    per_seed = np.array([t.error(stats[k]) for k, t in enumerate(case.targets)], float).reshape(stats.shape)
+    return e, per_seed
 
 
 def score(cases, stats: list) -> dict:
-    """J_rms, J_mean_max and worst of one candidate; ``stats[c]``: (n_targets, n_seeds) of case c."""
+    """J_rms, J_mean_max and J_worst of one candidate; ``stats[c]``: (n_targets, n_seeds) of case c."""
     if any(not np.all(np.isfinite(s)) for s in stats):
         return {"rms": math.inf, "mean-max": math.inf, "worst": math.inf}
+    w_max = max(t.weight for c in cases for t in c.targets)
     num = den = 0.0
     worst, per_case = 0.0, []
     for case, s in zip(cases, stats):
@@ -41,8 +48,8 @@ def score(cases, stats: list) -> dict:
         w = np.array([t.weight for t in case.targets])
         num += float(np.sum(w * e**2))
         den += float(np.sum(w))
-        worst = max(worst, float(np.max(np.abs(e[w > 0])))) if np.any(w > 0) else worst
         if np.any(w > 0):
+            worst = max(worst, float(np.max(w / w_max * np.abs(e))))
             scaled = (w / np.max(w))[:, None] * np.abs(per_seed)
             per_case.append(float(np.mean(np.max(scaled, axis=0))))
     return {"rms": math.sqrt(num / den), "mean-max": float(np.mean(per_case)), "worst": worst}
@@ -62,15 +69,19 @@ def seed_jackknife(cases, stats: list, objective: str) -> float:
 
 
 def residual_rows(cases, stats: list) -> list:
-    """One row per target: measured, model mean over seeds, seed spread, relative error, per-seed values."""
+    """One row per target: measured, model mean over seeds, seed spread, relative error,
+    per-seed values, and how many seeds alone meet the target (error 0: within its tolerance
+    or on the allowed side; for a plain target only an exact hit)."""
     rows = []
     for case, s in zip(cases, stats):
-        e, _ = relative_errors(case, s)
+        e, per_seed = relative_errors(case, s)
         for k, t in enumerate(case.targets):
             vals = s[k]
             spread = float(np.std(vals, ddof=1)) if len(vals) > 1 else 0.0
             rows.append({"case": case.name, "statistic": t.statistic, "unit": t.unit, "measured": t.measured,
-                         "weight": t.weight, "model_mean": float(np.mean(vals)), "seed_spread": spread,
+                         "weight": t.weight, "tolerance": t.tolerance, "scale": t.scale_value, "side": t.side,
+                         "model_mean": float(np.mean(vals)), "seed_spread": spread,
                          "seed_min": float(np.min(vals)), "seed_max": float(np.max(vals)),
-                         "rel_error": float(e[k]), "per_seed": [float(v) for v in vals]})
+                         "rel_error": float(e[k]), "seeds_met": int(np.sum(per_seed[k] == 0.0)),
+                         "per_seed": [float(v) for v in vals]})
     return rows

@@ -22,8 +22,8 @@ from ..params import to_toml
 from .figures import profile_figure
 
 FILES = ("calibration.json", "calibrated.toml", "residuals.csv", "candidates.csv", "profile.png")
-_RESIDUAL_COLUMNS = ("case", "statistic", "unit", "measured", "weight", "model_mean", "seed_spread", "seed_min",
-                     "seed_max", "rel_error", "per_seed")
+_RESIDUAL_COLUMNS = ("case", "statistic", "unit", "measured", "weight", "tolerance", "scale", "side", "model_mean",
+                     "seed_spread", "seed_min", "seed_max", "rel_error", "seeds_met", "per_seed")
 
 
 def check_out_dir(out_dir) -> Path:

@@ -15,6 +15,8 @@ from .setup import scan_spacing
 OBJECTIVE_TEXT = {
     "rms": "sqrt(sum_k w_k e_k^2 / sum_k w_k), e_k = (seed mean of the model statistic - measured) / |measured|",
     "mean-max": "mean over cases of the mean over seeds of max_k (w_k / max w) |model - measured| / |measured|",
+    "worst": "max_k (w_k / max w) |e_k|, e_k = the error of the seed mean of the model statistic (relative to "
+             "|measured|, or beyond the target's tolerance relative to its scale)",
 }
 
 
@@ -37,7 +39,7 @@ class CalibrationResult:
     def assemble(cls, setup, ev, start, scan, search, best, profiles, wall_s) -> "CalibrationResult":
         where = f"calibrate {setup.targets.source or 'targets'}"
         label = f"{setup.start.label} calibrated on {setup.targets.name or setup.targets.source or 'a line test'}"
-        params = setup.start.with_overrides(overrides(setup.free, best.values), where, label)
+        params = setup.start.with_overrides(overrides(setup.free, best.values, setup.start.params), where, label)
         cost = dict(ev.cost)
         cost["per_candidate_s"] = cost["wall_s"] / max(cost["candidates"], 1)
         cost["per_instance_s"] = cost["simulate_s"] / max(cost["instances"], 1)

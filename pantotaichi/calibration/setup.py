@@ -20,7 +20,9 @@ class CalibrationSetup:
 
     ``n_scan`` scrambled-Sobol points of the unit box (seed ``scan_seed``); a coordinate
     search from the best of them with ``refine_steps`` halving steps from half the scan's
-    spacing, at most ``refine_passes`` passes each (``diagonals``: pairs of parameters moved
+    spacing (or from ``refine_step``, in unit coordinates, when given: a refinement of an
+    earlier calibration's optimum wants steps finer than a small scan's), at most
+    ``refine_passes`` passes each (``diagonals``: pairs of parameters moved
     together too); ``profile_points`` points per 1-D line
     scan through the optimum (0: none); the identified range of a parameter is where that
     line scan stays within ``profile_tolerance`` of the optimum's J. ``n_seeds`` realisations
@@ -37,6 +39,7 @@ class CalibrationSetup:
     scan_seed: int = 2026
     refine: bool = True
     refine_steps: int = 4
+    refine_step: float | None = None
     refine_passes: int = 3
     diagonals: bool = True
     profile_points: int = 17
@@ -48,8 +51,9 @@ class CalibrationSetup:
     chunk_size: int = 2048
 
     def refine_step_sizes(self) -> tuple:
-        """Steps of the refinement in unit coordinates: half the scan's spacing, then halved."""
-        h0 = 0.5 * scan_spacing(self.n_scan, len(self.free))
+        """Steps of the refinement in unit coordinates: ``refine_step`` or half the scan's
+        spacing, then halved."""
+        h0 = self.refine_step if self.refine_step is not None else 0.5 * scan_spacing(self.n_scan, len(self.free))
         return tuple(h0 / 2**i for i in range(self.refine_steps))
 
     def engine_config(self):
@@ -68,6 +72,8 @@ class CalibrationSetup:
         _check_int("--n-scan", self.n_scan, 1, MAX_SCAN)
         _check_int("--refine-steps", self.refine_steps, 0, 20)
         _check_int("--refine-passes", self.refine_passes, 1, 100)
+        if self.refine_step is not None and not 0 < self.refine_step <= 0.5:
+            raise ValueError(f"refine_step must be in (0, 0.5] (unit coordinates), got {self.refine_step!r}")
         _check_int("--elements-per-span", self.elements_per_span, 1, 64)
         _check_int("--chunk-size", self.chunk_size, 1, 10**7)
         if self.profile_points != 0:
@@ -76,6 +82,8 @@ class CalibrationSetup:
             raise ValueError(f"--profile-tolerance must be > 0, got {self.profile_tolerance:g}")
         if not self.free:
             raise ValueError("name at least one free parameter (--free NAME=LO:HI[:log])")
+        for f in self.free:
+            f.check(self.start.params)
         if self.variant == "lumped":
             pitch = sorted({t.statistic for c in self.targets.cases for t in c.targets} & {"eta_phi", "eta_U"})
             if pitch:

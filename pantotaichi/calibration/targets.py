@@ -2,7 +2,9 @@
 
 A TOML file with one ``[[case]]`` table per line-test run (speed in km/h, scenario,
 optional seeds and run protocol) and, in each, a ``[case.statistics]`` table of measured
-values: ``std = 21.03`` or ``std = { value = 21.03, weight = 2 }``. Optional top-level
+values: ``std = 21.03`` or ``std = { value = 21.03, weight = 2 }``, or a tolerant / one-sided
+target ``min = { value = 0.0, tolerance = 5.0, scale = 112.44, side = "at-most" }``
+(:meth:`Target.error`). Optional top-level
 ``name``, ``seeds`` (the seeds of every case that lists none) and ``[free]`` (free
 parameters, ``"line.wire_irregularity_rms" = "0:4e-3"``, used when the command line
 names none). Every problem is a one-line ``ValueError``/``OSError`` (docs/cli.md).
@@ -12,6 +14,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from ..inputs import check_name, parse_number, read_toml
 from ..model import InstanceSpec, Timeline
@@ -41,6 +45,10 @@ FIRST_SEED = 2026
 calibration used 2026, 1, 2: docs/parameters.md)."""
 
 _TOP_KEYS = ("name", "seeds", "free", "case")
+_TARGET_KEYS = ("value", "weight", "tolerance", "scale", "side")
+SIDES = ("both", "at-most", "at-least")
+"""How a target counts a deviation: both ways, only above (the measured value is an upper
+bound) or only below (a lower bound)."""
 _CASE_KEYS = ("name", "speed", "scenario", "seeds", "friction_seeds", "start", "t_end", "window_start",
               "statistics")
 
@@ -52,15 +60,57 @@ def default_seeds(n: int) -> tuple:
 
 @dataclass(frozen=True)
 class Target:
-    """One measured statistic of a case, its measured value and its weight in the objective."""
+    """One measured statistic of a case, its measured value y and its weight in the objective.
+
+    The error of a model value m (:meth:`error`) is the deviation beyond ``tolerance`` τ,
+    relative to ``scale`` S (default |y|):
+
+    - ``side = "both"``: e = sign(m − y) · max(0, |m − y| − τ) / S;
+    - ``"at-most"`` (y is an upper bound): e = max(0, m − y − τ) / S;
+    - ``"at-least"`` (y is a lower bound): e = min(0, m − y + τ) / S.
+
+    With τ = 0 and S = |y| this is the plain relative error (m − y)/|y|. A measured value of
+    0 (a contact loss: min = 0 N) needs an explicit scale.
+    """
 
     statistic: str
     measured: float
     weight: float = 1.0
+    tolerance: float = 0.0
+    scale: float | None = None
+    side: str = "both"
+
+    def __post_init__(self):
+        if self.side not in SIDES:
+            raise ValueError(f"side of {self.statistic} must be one of {', '.join(SIDES)}, got {self.side!r}")
+        if not self.scale_value > 0:
+            raise ValueError(f"{self.statistic}: a measured value of 0 needs a scale > 0")
 
     @property
     def unit(self) -> str:
         return STATISTICS[self.statistic][0]
+
+    @property
+    def scale_value(self) -> float:
+        """S: the explicit scale, or |measured|."""
+        return abs(self.measured) if self.scale is None else self.scale
+
+    def error(self, model):
+        """Signed error of model value(s) ``model`` (float or array; class doc)."""
+        d = np.asarray(model, float) - self.measured
+        if self.side == "at-most":
+            e = np.maximum(d - self.tolerance, 0.0)
+        elif self.side == "at-least":
+            e = np.minimum(d + self.tolerance, 0.0)
+        else:
+            e = np.sign(d) * np.maximum(np.abs(d) - self.tolerance, 0.0)
+        return e / self.scale_value
+
+    def describe(self) -> dict:
+        out = {"value": self.measured, "weight": self.weight}
+        if self.tolerance or self.scale is not None or self.side != "both":
+            out.update(tolerance=self.tolerance, scale=self.scale_value, side=self.side)
+        return out
 
 
 @dataclass(frozen=True)
@@ -90,7 +140,7 @@ class Case:
         return {"name": self.name, "speed_kmh": self.speed / KMH, "scenario": self.scenario,
                 "start": tl.start, "t_end": tl.t_end, "window_start": tl.window_start,
                 "seeds": [list(p) for p in self.seed_pairs(n_default)],
-                "statistics": {t.statistic: {"value": t.measured, "weight": t.weight} for t in self.targets}}
+                "statistics": {t.statistic: t.describe() for t in self.targets}}
 
 
 @dataclass(frozen=True)
@@ -172,23 +222,33 @@ def _timeline(table: dict, label: str) -> Timeline:
 
 def _target(name: str, value, label: str) -> Target:
     _known(name, tuple(STATISTICS), "statistic", label)
-    weight = 1.0
-    if isinstance(value, dict):
-        for key in value:
-            _known(key, ("value", "weight"), f"key of {name}", label)
-        if "value" not in value:
-            raise ValueError(f"{label}: {name} needs a value")
-        weight = parse_number(f"{label}: {name}.weight", value.get("weight", 1.0), "float")
-        value = value["value"]
-    if isinstance(value, bool):
-        raise ValueError(f"{label}: {name}: {value!r} is not a number")
-    measured = parse_number(f"{label}: {name}", value, "float")
-    if not math.isfinite(measured) or measured == 0.0:
-        raise ValueError(f"{label}: {name} = {measured:g}: the objective uses relative errors, "
-                         "so a measured value must be finite and non-zero")
+    spec = dict(value) if isinstance(value, dict) else {"value": value}
+    for key in spec:
+        _known(key, _TARGET_KEYS, f"key of {name}", label)
+    if "value" not in spec:
+        raise ValueError(f"{label}: {name} needs a value")
+
+    def number(key, default):
+        v = spec.get(key, default)
+        if isinstance(v, bool):
+            raise ValueError(f"{label}: {name}{'' if key == 'value' else '.' + key}: {v!r} is not a number")
+        return parse_number(f"{label}: {name}" + ("" if key == "value" else f".{key}"), v, "float")
+
+    measured, weight, tolerance = number("value", None), number("weight", 1.0), number("tolerance", 0.0)
+    scale = number("scale", None) if "scale" in spec else None
+    side = _known(str(spec.get("side", "both")), SIDES, f"side of {name}", label)
+    if not math.isfinite(measured):
+        raise ValueError(f"{label}: {name} = {measured:g}: a measured value must be finite")
+    if scale is None and measured == 0.0:
+        raise ValueError(f"{label}: {name} = 0: relative errors need a non-zero measured value or an explicit "
+                         f"scale, e.g. {name} = {{ value = 0.0, tolerance = 5.0, scale = 100.0 }}")
+    if scale is not None and not (math.isfinite(scale) and scale > 0):
+        raise ValueError(f"{label}: {name}.scale = {scale:g} must be a finite number > 0")
+    if not (math.isfinite(tolerance) and tolerance >= 0):
+        raise ValueError(f"{label}: {name}.tolerance = {tolerance:g} must be a finite number ≥ 0")
     if not (math.isfinite(weight) and weight >= 0):
         raise ValueError(f"{label}: {name}.weight = {weight:g} must be a finite number ≥ 0")
-    return Target(name, measured, weight)
+    return Target(name, measured, weight, tolerance, scale, side)
 
 
 def _known(name: str, choices, what: str, label: str) -> str:

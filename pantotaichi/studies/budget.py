@@ -9,7 +9,7 @@ periodicity, constant baseline friction, no wire irregularity, no support deviat
 |---|---|
 | nominal line | baseline components, wire irregularity off, statistics after a long run-in |
 | start transient | the same nominal line, statistics 0.2 s after running starts (the paper's window) minus the settled ones |
-| wire irregularity | nominal + r(s) of the parameter set (``line.wire_irregularity_*``) |
+| wire irregularity | nominal + r(s) of the parameter set (both bands, ``line.wire_irregularity*``) |
 | friction field | nominal + the adverse friction field (scenario component ``friction``) |
 | support heights | nominal + the adverse support-height deviations (``heights``) |
 | support stiffness | nominal + the adverse support-stiffness factor α_s (``stiffness``) |
@@ -72,7 +72,7 @@ def _variant_runs(cfg: StudyConfig, points: list, settled_run_in: float) -> dict
     """(speed, case, variant) → Result at the study's window; nominal also settled (long run)."""
     p, tl = cfg.params, cfg.timeline
     window = _window(cfg)[1]
-    off = cfg.with_(params=replace(p, line=replace(p.line, wire_irregularity_rms=0.0)))
+    off = cfg.with_(params=replace(p, line=replace(p.line, wire_irregularity_rms=0.0, wire_irregularity2_rms=0.0)))
     runs = {}
     pairs = []
     for v, case in points:
@@ -80,13 +80,18 @@ def _variant_runs(cfg: StudyConfig, points: list, settled_run_in: float) -> dict
         pairs += [((v, case, c), spec(cfg, speed=v * KMH, scenario=c)) for c in CASE_COMPONENTS[case]]
         pairs.append(((v, case, "full_off"), spec(cfg, speed=v * KMH, scenario=_case_scenario(case))))
     runs.update(_launch(off, pairs))
-    if p.line.wire_irregularity_rms > 0:
+    if _has_irregularity(p):
         runs.update(_launch(cfg, [((v, c, name), spec(cfg, speed=v * KMH, scenario=scen)) for v, c in points
                                   for name, scen in (("irregularity", "baseline"), ("full", _case_scenario(c)))]))
     long_off = off.with_(timeline=replace(tl, t_end=tl.t_run + settled_run_in + window, window_start=tl.t_run))
     runs.update(_launch(long_off, [((v, "-", "settled"), spec(cfg, speed=v * KMH, scenario="baseline"))
                                    for v in sorted({v for v, _ in points})]))
     return runs
+
+
+def _has_irregularity(params) -> bool:
+    """Whether either band of the wire irregularity r(s) is on."""
+    return params.line.wire_irregularity_rms > 0 or params.line.wire_irregularity2_rms > 0
 
 
 def _signed_rms(var: float) -> float:
@@ -148,7 +153,7 @@ def run_budget(cfg: StudyConfig, speeds_kmh=(80.0, 120.0), cases=("baseline", "a
     speeds_kmh = tuple(float(v) for v in speeds_kmh)
     points = [(v, c) for v in speeds_kmh for c in cases]
     runs = _variant_runs(cfg, points, max(run_in))
-    has_irr = cfg.params.line.wire_irregularity_rms > 0
+    has_irr = _has_irregularity(cfg.params)
     tl = cfg.timeline
     tables = {v: run_in_table(cfg, v, tuple(cases), run_in) for v in speeds_kmh} if len(run_in) > 1 else {}
     out = {"points": []}
@@ -161,7 +166,7 @@ def run_budget(cfg: StudyConfig, speeds_kmh=(80.0, 120.0), cases=("baseline", "a
         entry["run_in"] = tables[v][case] if tables else []
         out["points"].append(entry)
     out.update(window_s=window, run_in_s=list(run_in), irregularity_rms=cfg.params.line.wire_irregularity_rms,
-               ratios=budget_ratios(out), config=cfg.describe())
+               irregularity2_rms=cfg.params.line.wire_irregularity2_rms, ratios=budget_ratios(out), config=cfg.describe())
     return out
 
 
