@@ -57,7 +57,7 @@ TARGETS = HERE / "calibration" / "paper_tables_1_2.toml"
 FRAME = "scale:pantograph.lower_arm_mass,pantograph.lower_rod_mass,pantograph.upper_arm_mass"
 KERNEL = (FRAME, "pantograph.pitch_stiffness")
 DT = 2e-4                      # checked against 0.1 ms: docs/calibration.md#paper
-FINAL = "stage5"               # the stage whose optimum is the preset
+FINAL = "stage6"               # the stage whose optimum is the preset
 OBJECTIVE = "worst"
 
 
@@ -132,6 +132,26 @@ def stage_band1(targets, root: Path) -> None:
                 refine_steps=3, refine_passes=2, diagonals=False, profile_points=9), root / "stage5")
 
 
+PRIOR_KR = 500.0
+"""kr [N m/rad] of line-test (docs/parameters.md: chosen a priori, 3 × the spring boxes' own
+pitch stiffness 2 kb l0²). Stage 3's profile finds kr unidentified by the twelve statistics —
+J within 1.4 %-points over 100–3000 N m/rad, about the seeds' standard error of J — so the
+optimum's kr (the range's lower bound) is the seeds' luck, not information: stage 6 puts kr
+back at its a-priori value and refines the five irregularity parameters again."""
+
+
+def stage_prior(targets, root: Path) -> None:
+    """Stage 5's optimum with kr at its a-priori value (:data:`PRIOR_KR`), the five irregularity
+    parameters refined again on 64 seeds (the kernel constants held)."""
+    import dataclasses
+    start = load(str(root / "stage5" / "calibrated.toml"))
+    start = start.with_overrides({"pantograph": {"pitch_stiffness": PRIOR_KR}}, "a-priori kr (stage 6)")
+    texts = {k: v for k, v in _free_texts(targets).items() if k not in KERNEL} | WIDER_BAND1
+    _run(_setup(targets, [f"{k}={v}" for k, v in texts.items()], dataclasses.replace(start, label="stage5+kr"),
+                n_seeds=64, n_scan=1, refine_step=1 / 8, refine_steps=3, refine_passes=2, diagonals=False,
+                profile_points=9), root / "stage6")
+
+
 def stage_check(targets, root: Path, n_seeds: int = 64, dt: float = DT, params_spec=None) -> dict:
     """The final set (or ``params_spec``) on ``n_seeds`` seeds (one candidate) at time step
     ``dt``: residuals and J of the seed means."""
@@ -176,8 +196,8 @@ def write_preset(root: Path, path: Path) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--stage", default="all", choices=("scan", "inner", "final", "seeds64", "band1", "check",
-                                                       "preset", "all"))
+    ap.add_argument("--stage", default="all", choices=("scan", "inner", "final", "seeds64", "band1", "prior",
+                                                       "check", "preset", "all"))
     ap.add_argument("--out", default="recordings/calibration-paper")
     ap.add_argument("--check-seeds", type=int, default=64)
     ap.add_argument("--check-dt", type=float, default=DT, help="time step of the check [s]")
@@ -187,7 +207,8 @@ def main() -> None:
     root = Path(args.out)
     root.mkdir(parents=True, exist_ok=True)
     targets = load_targets(TARGETS)
-    stages = ("scan", "inner", "final", "seeds64", "band1", "check") if args.stage == "all" else (args.stage,)
+    stages = (("scan", "inner", "final", "seeds64", "band1", "prior", "check") if args.stage == "all"
+              else (args.stage,))
     for st in stages:
         t0 = time.perf_counter()
         if st == "scan":
@@ -200,6 +221,8 @@ def main() -> None:
             stage_seeds64(targets, root)
         elif st == "band1":
             stage_band1(targets, root)
+        elif st == "prior":
+            stage_prior(targets, root)
         elif st == "check":
             stage_check(targets, root, args.check_seeds, args.check_dt, args.check_params)
         elif st == "preset":

@@ -46,10 +46,17 @@ def test_friction_field_correlation_length():
     # σ ≈ 0.01 for n = 2e5 (50 km); tolerance 4σ = 0.04.
     n, lag = 200_000, int(round(FP.correlation_length / FP.sample_spacing))
     g = scenario.correlated_field(n, FP.sample_spacing, FP.correlation_length, 7, normalise="rms")
-    rho = [np.mean(g[:-k] * g[k:]) / np.mean(g**2) for k in (lag, 2 * lag)]
+    c = g - g.mean()            # the autocorrelation of the stationary field, about its own mean
+    rho = [np.mean(c[:-k] * c[k:]) / np.mean(c**2) for k in (lag, 2 * lag)]
     assert rho[0] == pytest.approx(np.exp(-0.5), abs=0.04)
     assert rho[1] == pytest.approx(np.exp(-2.0), abs=0.04)
-    assert np.mean(g) == pytest.approx(0, abs=1e-12) and np.mean(g**2) == pytest.approx(1)
+    # normalised over the first FIELD_LENGTH (zero mean, unit RMS there), and a longer field
+    # extends the shorter one sample for sample (the generator's stream is sequential)
+    ref = g[: int(np.ceil(scenario.FIELD_LENGTH / FP.sample_spacing)) + 2]
+    assert np.mean(ref) == pytest.approx(0, abs=1e-12) and np.mean(ref**2) == pytest.approx(1)
+    short = scenario.correlated_field(len(ref) + 100, FP.sample_spacing, FP.correlation_length, 7,
+                                      normalise="rms")
+    assert np.allclose(short, g[: len(short)], rtol=0, atol=1e-12)
 
 
 def test_adverse_support_heights():

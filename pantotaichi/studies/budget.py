@@ -142,20 +142,22 @@ def run_in_table(cfg: StudyConfig, speed_kmh: float, cases=("baseline", "adverse
 
 
 def run_budget(cfg: StudyConfig, speeds_kmh=(80.0, 120.0), cases=("baseline", "adverse"),
-               run_in=RUN_IN) -> dict:
-    """The budget of every (speed, case) and the run-in table of each (module docstring).
+               run_in=RUN_IN, run_in_speeds=None) -> dict:
+    """The budget of every (speed, case) and the run-in table (module docstring).
 
     The window is the study's (paper: 0.2 s after running starts, 1.8 s long); ``run_in``
     [s] lists the run-ins of the table, the study's own first; the longest is the settled one.
+    ``run_in_speeds`` [km/h]: the speeds with a run-in table (default: every speed).
     """
     r0, window = _window(cfg)
     run_in = tuple(sorted({r0, *(r for r in run_in if r >= r0)}))
-    speeds_kmh = tuple(float(v) for v in speeds_kmh)
+    speeds_kmh = tuple(round(float(v), 6) for v in speeds_kmh)
     points = [(v, c) for v in speeds_kmh for c in cases]
     runs = _variant_runs(cfg, points, max(run_in))
     has_irr = _has_irregularity(cfg.params)
     tl = cfg.timeline
-    tables = {v: run_in_table(cfg, v, tuple(cases), run_in) for v in speeds_kmh} if len(run_in) > 1 else {}
+    table_speeds = speeds_kmh if run_in_speeds is None else tuple(round(float(v), 6) for v in run_in_speeds)
+    tables = {v: run_in_table(cfg, v, tuple(cases), run_in) for v in table_speeds} if len(run_in) > 1 else {}
     out = {"points": []}
     for v, case in points:
         def stats(name, v=v, case=case):
@@ -163,7 +165,7 @@ def run_budget(cfg: StudyConfig, speeds_kmh=(80.0, 120.0), cases=("baseline", "a
             start = tl.t_run + (max(run_in) if name == "settled" else r0)
             return windowed(runs[key], start, window, tl.sample_rate)
         entry = {"speed_kmh": v, "case": case, **_budget_of(stats, case, has_irr)}
-        entry["run_in"] = tables[v][case] if tables else []
+        entry["run_in"] = tables[v][case] if v in tables else []
         out["points"].append(entry)
     out.update(window_s=window, run_in_s=list(run_in), irregularity_rms=cfg.params.line.wire_irregularity_rms,
                irregularity2_rms=cfg.params.line.wire_irregularity2_rms, ratios=budget_ratios(out), config=cfg.describe())

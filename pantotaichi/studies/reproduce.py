@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 from ..io.jsondata import jsonable
-from ..params import EffectiveParams, record
+from ..params import KMH, EffectiveParams, record
 from . import figures_histories as fh, figures_studies as fs
 from .budget import RUN_IN, run_budget
 from .directions import directions
@@ -51,7 +51,8 @@ def run_all(cfg: StudyConfig, log=None, budget: bool = True) -> dict:
     _log(log, f"optimisation: {times['optimisation']:.1f} s")
     r_opt = tuple(out["optimisation"]["summary"]["r"][k] for k in DESIGN_VARS)
     for name, fn in (("seeds", lambda: run_seeds(cfg, r_opt)), ("cross", lambda: run_cross_condition(cfg, r_opt)),
-                     ("budget", lambda: run_budget(cfg, run_in=_run_ins(cfg)) if budget else None)):
+                     ("budget", lambda: run_budget(cfg, run_in=_run_ins(cfg), run_in_speeds=(cfg.speed / KMH,))
+                      if budget else None)):
         t0 = time.perf_counter()
         out[name] = fn()
         times[name] = time.perf_counter() - t0
