@@ -20,6 +20,8 @@ def bench(
     reference_full: bool = typer.Option(True, "--reference-full/--no-reference-full",
                                         help="also time the reference path over the full 2 s run (~1 min)"),
     peak: bool = typer.Option(True, "--peak/--no-peak", help="measure the f64 peak (numpy matmul) for the fraction of peak"),
+    lanes: int = typer.Option(8, help="instances per thread of the lanes layout (measured beside the scalar one)"),
+    repeat: int = typer.Option(1, help="runs of each Taichi layout per N, alternating (medians)"),
     params_spec: Optional[str] = PARAMS,
     json_out: bool = typer.Option(False, "--json", help="print a list of JSON records"),
 ):
@@ -27,20 +29,27 @@ def bench(
     from pantotaichi.bench import DEFAULT_SIZES, run_benchmark
     if dt <= 0 or duration <= 0 or reference_window <= 0:
         raise ValueError("dt, duration and reference-window must be > 0")
+    if repeat < 1:
+        raise ValueError(f"repeat must be >= 1, got {repeat}")
     recs = run_benchmark(tuple(sizes) if sizes else DEFAULT_SIZES, dt=dt, duration=duration, backend=backend,
                          precision=precision, numpy_max_n=numpy_max_n, params=load_params(params_spec).params,
                          reference_duration=reference_window, reference_full=reference_full, peak=peak,
-                         log=lambda m: err_console.print(m, highlight=False))
+                         lanes=lanes, repeat=repeat, log=lambda m: err_console.print(m, highlight=False))
     if json_out:
         print_json(recs)
         return
-    typer.echo(f"{'N':>6} {'inst-s/s':>10} {'x ref':>8} {'x ref full':>10} {'x numpy':>8} {'GFlop/s':>8} "
-               f"{'of peak':>8} {'compile s':>9}  backend")
+    typer.echo(f"{'N':>6} {'inst-s/s':>10} {'layout':>7} {'scalar':>8} {'lanes':>8} {'x scalar':>8} {'(CPU)':>6} "
+               f"{'x ref':>8} {'x ref full':>10} {'x numpy':>8} {'GFlop/s':>8} {'of peak':>8} {'compile s':>9}  backend")
     for r in recs:
-        typer.echo(f"{r['n_instances']:>6} {r['instance_seconds_per_second']:>10.2f} {r['speedup_vs_reference']:>8.0f} "
+        typer.echo(f"{r['n_instances']:>6} {r['instance_seconds_per_second']:>10.2f} {r['layout']:>7} "
+                   f"{r['scalar_instance_seconds_per_second']:>8.2f} {r['lanes_instance_seconds_per_second']:>8.2f} "
+                   f"{r['speedup_vs_scalar']:>8.2f} {r['speedup_vs_scalar_cpu']:>6.2f} {r['speedup_vs_reference']:>8.0f} "
                    f"{r.get('speedup_vs_reference_full', float('nan')):>10.0f} {r['speedup_vs_numpy']:>8.1f} "
                    f"{r['gflops']:>8.2f} {100 * r.get('fraction_of_peak', float('nan')):>7.1f}% "
                    f"{r['compile_s']:>9.2f}  {r['backend']}")
+    typer.echo(f"layouts: scalar = one instance per thread, lanes = {recs[0]['lanes']} instances per thread "
+               f"(x scalar: lanes / scalar, wall and CPU time); compile s of the scalar / lanes kernel at the "
+               f"first N: {recs[0]['scalar_compile_s']:.1f} / {recs[0]['lanes_compile_s']:.1f}")
     r = recs[0]
     if "reference_full_instance_seconds_per_second" in r:
         typer.echo(f"reference path: {r['reference_window_s']:g} s window {1 / r['reference_instance_seconds_per_second']:.1f} s "

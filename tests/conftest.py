@@ -5,3 +5,8 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
+# The suite runs the scalar Taichi layout wherever a config says layout="auto" (an ensemble of
+# ≥ 8 × cores instances would otherwise compile an 8-lane kernel, ~2 min cold, for each set of
+# kernel constants). The lanes layout is tested explicitly (tests/test_lanes.py); results are
+# bitwise the same in either layout.
+os.environ.setdefault("PANTOTAICHI_LAYOUT", "scalar")

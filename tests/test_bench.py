@@ -20,11 +20,20 @@ def test_flop_count_of_the_benchmark_model():
     assert flops_per_instance_step(m) - flops_per_instance_step(coarse) == BEAM_PER_DOF * (130 - coarse.line.n_dof)
 
 
+LAYOUT_KEYS = {"layout", "lanes", "scalar_instance_seconds_per_second", "lanes_instance_seconds_per_second",
+               "speedup_vs_scalar", "cpu_instance_seconds_per_second", "scalar_cpu_instance_seconds_per_second",
+               "lanes_cpu_instance_seconds_per_second", "speedup_vs_scalar_cpu", "scalar_compile_s", "lanes_compile_s"}
+
+
 def test_records_keep_their_keys_and_gain_the_new_ones():
     recs = run_benchmark(sizes=(2,), duration=0.02, numpy_duration=0.01, reference_duration=0.01,
-                         reference_full=False, peak=False)
+                         reference_full=False, peak=False, lanes=2)
     r = recs[0]
-    assert OLD_KEYS <= set(r)
+    assert OLD_KEYS | LAYOUT_KEYS <= set(r)
+    assert r["lanes"] == 2 and r["layout"] in ("scalar", "lanes")
+    assert r["instance_seconds_per_second"] == r[f"{r['layout']}_instance_seconds_per_second"]
+    assert r["speedup_vs_scalar"] == pytest.approx(r["lanes_instance_seconds_per_second"]
+                                                   / r["scalar_instance_seconds_per_second"], rel=1e-12)
     assert r["reference_window_s"] == 0.01 and r["flops_per_instance_step"] == 11822
     assert r["gflops"] == pytest.approx(11822 * r["instance_seconds_per_second"] / r["dt"] / 1e9, rel=1e-12)
     assert math.isfinite(r["speedup_vs_reference"]) and "fraction_of_peak" not in r

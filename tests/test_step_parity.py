@@ -72,6 +72,19 @@ def test_taichi_step_equals_numpy_step(variant, start, t, n_steps):
     assert not np.array_equal(new[0], state[0])     # it did step
 
 
+@pytest.mark.parametrize("variant,start,t", [("multibody", "static", 3.123), ("lumped", "raise", 0.4)])
+def test_lanes_step_equals_scalar_step(variant, start, t):
+    """The lanes layout (W = 2, five instances: one group padded) takes the scalar layout's
+    steps bitwise, so the numpy parity above holds for it too."""
+    model = _model(variant, start, n=5)
+    state = _perturbed_state(model)
+    scalar, _ = advance_states(model, state, t, 10, EngineConfig(dt=DT, layout="scalar"))
+    lanes, dead = advance_states(model, state, t, 10, EngineConfig(dt=DT, layout="lanes", lanes=2))
+    assert np.all(dead == 0)
+    for name, a, b in zip(("q_p", "v_p", "q_c", "v_c"), lanes, scalar):
+        assert np.array_equal(a, b), name
+
+
 def test_divergence_bounds():
     """The criterion's bounds, each on its own, and NaN; a physical state passes."""
     model = _model("multibody", n=1)
@@ -104,13 +117,15 @@ def _beyond(model, bound):
 
 @pytest.mark.parametrize("variant", ["multibody", "lumped"])
 @pytest.mark.parametrize("bound", ["coordinate", "velocity", "wire", "force"])
-def test_divergence_flagged_at_the_same_step(variant, bound):
+@pytest.mark.parametrize("layout", ["scalar", "lanes"])
+def test_divergence_flagged_at_the_same_step(variant, bound, layout):
     """An instance put beyond each bound fails the test at the first step in both engines;
-    the others pass (force bound 1000 N: static ~60 N per strip, 0.1 m into the wire ~8 kN)."""
+    the others pass (force bound 1000 N: static ~60 N per strip, 0.1 m into the wire ~8 kN);
+    in the lanes layout (W = 2) the failing instance shares its lane group with a live one."""
     model = _model(variant)
     state, t = _beyond(model, bound), 3.123
     _, failed = _numpy_steps(model, state, t, 3, force_limit=1e3)
-    _, dead = advance_states(model, state, t, 3, EngineConfig(dt=DT, divergence_force=1e3))
+    _, dead = advance_states(model, state, t, 3, EngineConfig(dt=DT, divergence_force=1e3, layout=layout, lanes=2))
     assert list(failed) == [-1, 0, -1, -1]
     assert list(dead) == [0, 0 + 2, 0, 0]     # dead = 2 + index of the failing step
 

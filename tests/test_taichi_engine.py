@@ -7,8 +7,8 @@ from pantotaichi.model import dynamics
 from pantotaichi.config import EngineConfig, ReferenceConfig
 from pantotaichi.engines import simulate
 from pantotaichi.engines.stability import UnstableTimeStep
-from pantotaichi.engines.taichi_engine import _constants, _kernels, _ndarray, init_backend
-from pantotaichi.engines.taichi_kernels.layout import DESIGN, OutputRow, design_matrix, run_vector
+from pantotaichi.engines.taichi_engine import evaluate_states, init_backend
+from pantotaichi.engines.taichi_kernels.layout import DESIGN, OutputRow
 from pantotaichi.model import InstanceSpec, Timeline, build_model
 
 V120 = 120 / 3.6
@@ -20,18 +20,6 @@ def pair():
     """Baseline and adverse at 120 km/h on a coarse mesh (2 elements per span)."""
     return build_model([InstanceSpec(speed=V120), InstanceSpec(speed=V120, scenario="adverse")],
                        elements_per_span=2, timeline=SHORT)
-
-
-def _taichi_rhs(model, t, qp, vp, qc, vc):
-    import taichi as ti
-    init_backend("cpu", "f64")
-    kern = _kernels(_constants(model, EngineConfig()))
-    n = model.n_instances
-    out = [np.zeros((n, model.n_coords)), np.zeros((n, model.n_contacts)), np.zeros((n, model.line.n_dof))]
-    arrs = [_ndarray(ti, a, ti.f64) for a in (qp, vp, qc, vc, design_matrix(model), model.mu, model.roughness,
-                                             *out, run_vector(model))]
-    kern["evaluate"](t, *arrs)
-    return arrs[7].to_numpy(), arrs[8].to_numpy(), arrs[9].to_numpy()
 
 
 @pytest.mark.parametrize("variant", ["multibody", "lumped"])
@@ -48,7 +36,7 @@ def test_parity_with_numpy_rhs(variant):
     c = dynamics.contacts(model, qp, vp, qc, vc, t)
     acc = dynamics.pantograph_accelerations(model, qp, vp, c["F"], c["fric"], t)
     load = dynamics.beam_contact_load(model, c)
-    acc_t, f_t, load_t = _taichi_rhs(model, t, qp, vp, qc, vc)
+    acc_t, f_t, load_t = evaluate_states(model, t, (qp, vp, qc, vc), EngineConfig(layout="scalar"))
     assert np.all(c["F"] > 0)          # every contact closed: the contact law is exercised
     # round-off: a few ulps of the largest terms (forces ~1e2 N, accelerations ~1e3 m/s²)
     np.testing.assert_allclose(f_t, c["F"], rtol=1e-11, atol=1e-9)

@@ -5,6 +5,13 @@ adverse scenario, static start), measured side by side in one process so ratios 
 meaningful on a shared machine. JIT compile time is reported separately. Each engine runs
 for its own simulated duration (the slow ones shorter): throughput is a rate.
 
+The Taichi engine runs in both kernel layouts (docs/scheme.md, "Layout and backends"),
+alternately ``repeat`` times, medians: ``scalar`` (one instance per thread) and ``lanes``
+(lane groups of ``lanes`` instances per thread); ``instance_seconds_per_second`` is the
+layout ``auto`` picks for that N (``layout``). Beside the wall rates each record has the
+rates per second of process CPU time (all threads): on a loaded shared machine those stay
+steady where the wall rates do not.
+
 The reference path is timed over a window of ``reference_window`` s after the static start
 and, with ``reference_full``, over the whole 2 s run too: the record shows both rates and
 their ratio, so the window's cost per simulated second can be checked against a full run's
@@ -14,11 +21,13 @@ measured in the same run (``bench.peak``).
 """
 from __future__ import annotations
 
+import statistics
 import time
 from dataclasses import replace
 
 from ..config import EngineConfig, ReferenceConfig
 from ..engines import simulate
+from ..engines.taichi_engine import init_backend, layout_lanes
 from ..model import InstanceSpec, Timeline, build_model
 from ..params import KMH, params_hash
 from .flops import flops_per_instance_step
@@ -44,6 +53,28 @@ def _throughput(model, engine, config):
     return model.n_instances * sim / run, res[0].meta
 
 
+def layout_rates(model, config: EngineConfig, repeat: int = 1) -> dict:
+    """The Taichi engine on ``model`` in the scalar and the lanes layout, alternately
+    ``repeat`` times: per layout the median wall rate ``{layout}_instance_seconds_per_second``,
+    CPU rate ``{layout}_cpu_instance_seconds_per_second`` (instance-seconds per second of
+    process CPU time) and ``{layout}_compile_s`` (of the first run: compile or cache load)."""
+    sim = model.n_instances * (model.timeline.t_end - model.timeline.t_start)
+    runs = {"scalar": [], "lanes": []}
+    for _ in range(max(int(repeat), 1)):
+        for layout in runs:
+            runs[layout].append(simulate(model, "taichi", replace(config, layout=layout))[0].meta)
+    out = {}
+    for layout, metas in runs.items():
+        out[f"{layout}_instance_seconds_per_second"] = sim / statistics.median(m["wall_s"] for m in metas)
+        out[f"{layout}_cpu_instance_seconds_per_second"] = sim / statistics.median(m["cpu_s"] for m in metas)
+        out[f"{layout}_compile_s"] = metas[0]["compile_s"]
+    out.update(backend=runs["scalar"][0]["backend"], lanes=runs["lanes"][0]["lanes"],
+               speedup_vs_scalar=out["lanes_instance_seconds_per_second"] / out["scalar_instance_seconds_per_second"],
+               speedup_vs_scalar_cpu=(out["lanes_cpu_instance_seconds_per_second"]
+                                      / out["scalar_cpu_instance_seconds_per_second"]))
+    return out
+
+
 def reference_rates(window: float, full: bool, params=None) -> dict:
     """Reference path instance-seconds per second over ``window`` s and (``full``) the 2 s run."""
     rate, _ = _throughput(_model(1, window, params=params), "reference", ReferenceConfig())
@@ -58,10 +89,12 @@ def reference_rates(window: float, full: bool, params=None) -> dict:
 def run_benchmark(sizes=DEFAULT_SIZES, dt: float = 1e-4, duration: float = 0.5, numpy_duration: float = 0.05,
                   reference_duration: float = 0.2, backend: str = "cpu", precision: str = "f64",
                   numpy_max_n: int = 1024, log=None, params=None, reference_full: bool = True,
-                  peak: bool = True) -> list:
+                  peak: bool = True, lanes: int = 8, repeat: int = 1) -> list:
     """Benchmark records, one per ensemble size (see module docstring)."""
     log = log or (lambda msg: None)
-    cfg = EngineConfig(dt=dt, backend=backend, precision=precision, snapshot_every=0, steps_per_launch=5000)
+    cfg = EngineConfig(dt=dt, backend=backend, precision=precision, snapshot_every=0, steps_per_launch=5000,
+                       lanes=lanes)
+    cfg.validate()
     log("reference path (one instance)" + (f", {reference_duration:g} s window and the full 2 s run"
                                            if reference_full else ""))
     ref = reference_rates(reference_duration, reference_full, params)
@@ -69,9 +102,11 @@ def run_benchmark(sizes=DEFAULT_SIZES, dt: float = 1e-4, duration: float = 0.5, 
     machine = measured_peak() if peak else {}
     records = []
     for n in sizes:
-        log(f"N = {n}: taichi")
+        log(f"N = {n}: taichi, scalar and {lanes}-lane layouts" + (f" × {repeat}" if repeat > 1 else ""))
         m = _model(n, duration, params=params)
-        rate, meta = _throughput(m, "taichi", cfg)
+        taichi = layout_rates(m, cfg, repeat)
+        chosen = "lanes" if layout_lanes(cfg, n, init_backend(backend, precision)) > 1 else "scalar"
+        rate = taichi[f"{chosen}_instance_seconds_per_second"]
         np_rate = float("nan")
         if n <= numpy_max_n:
             log(f"N = {n}: numpy")
@@ -79,7 +114,8 @@ def run_benchmark(sizes=DEFAULT_SIZES, dt: float = 1e-4, duration: float = 0.5, 
                                      EngineConfig(dt=dt, snapshot_every=0))
         rec = {"n_instances": n, "instance_seconds_per_second": rate, "numpy_instance_seconds_per_second": np_rate,
                **ref, "speedup_vs_reference": rate / ref["reference_instance_seconds_per_second"],
-               "speedup_vs_numpy": rate / np_rate, "compile_s": meta["compile_s"], "backend": meta["backend"],
+               "speedup_vs_numpy": rate / np_rate, "compile_s": taichi[f"{chosen}_compile_s"], "layout": chosen,
+               "cpu_instance_seconds_per_second": taichi[f"{chosen}_cpu_instance_seconds_per_second"], **taichi,
                "precision": precision, "dt": dt, "n_dof": m.line.n_dof, "params_hash": params_hash(m.params)}
         rec.update(_flop_rates(m, rate, dt, machine))
         if "reference_full_instance_seconds_per_second" in ref:

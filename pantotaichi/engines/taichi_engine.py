@@ -1,9 +1,12 @@
-"""Taichi ensemble engine: the IMEX scheme of docs/scheme.md, one instance per thread.
+"""Taichi ensemble engine: the IMEX scheme of docs/scheme.md, a lane group of W instances
+per thread (W = 1: one instance per thread, the scalar layout).
 
 Consumes the same :class:`~pantotaichi.model.Model` arrays as the other engines and
 returns the same :class:`~pantotaichi.result.Result` objects. Backends: CPU by default;
 ``gpu``/``cuda``/``vulkan``/``auto`` try the device and fall back to the CPU, and the
-backend actually used is reported in ``Result.meta["backend"]``.
+backend actually used is reported in ``Result.meta["backend"]``. The layout
+(``EngineConfig.layout``: auto | scalar | lanes) changes the speed, never a result: with
+fast math off every lane runs the scalar operations in the scalar order (bitwise equal).
 """
 from __future__ import annotations
 
@@ -16,15 +19,23 @@ import numpy as np
 from scipy.linalg import cholesky_banded
 
 from ..model import dynamics
-from ..config import EngineConfig
+from ..config import LAYOUTS, EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
 from .divergence import reason
-from .taichi_kernels.layout import OutputRow, design_matrix, run_vector
+from .taichi_kernels.layout import LaneSlots, OutputRow, design_matrix, run_vector
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 
 _STATE = {"key": None, "arch": None, "kernels": {}}
+
+FAST_MATH = False
+"""Taichi's ``fast_math`` (LLVM may reassociate and contract) is off: then a lane group runs
+each lane's operations exactly as the scalar layout does, so results are bitwise the same
+in either layout, in any lane and any ensemble (docs/scheme.md). Measured cost: 1–2 % for
+the scalar layout, ≈ 5 % for 8 lanes."""
+LAYOUT_ENV = "PANTOTAICHI_LAYOUT"
+"""Environment variable that overrides ``EngineConfig.layout == "auto"`` (scalar | lanes | auto)."""
 
 
 def init_backend(backend: str = "cpu", precision: str = "f64") -> str:
@@ -42,7 +53,7 @@ def init_backend(backend: str = "cpu", precision: str = "f64") -> str:
     fp = ti.f64 if precision == "f64" else ti.f32
     with contextlib.redirect_stdout(sys.stderr):      # ti.init prints "Starting on arch=..."
         ti.init(arch=archs[backend], default_fp=fp, enable_fallback=True, offline_cache=True,
-                log_level=ti.WARN)
+                log_level=ti.WARN, fast_math=FAST_MATH)
     arch = ti.lang.impl.current_cfg().arch.name
     if precision == "f64" and arch == "metal":
         raise ValueError("the metal backend has no f64: use --precision f32")
@@ -74,12 +85,43 @@ def _constants(model, config) -> dict:
     return c
 
 
-def _kernels(consts: dict):
+def _kernels(consts: dict, lanes: int = 1):
     from .taichi_kernels.kernels import make_kernels
-    key = repr(sorted(consts.items()))
+    key = (repr(sorted(consts.items())), int(lanes))
     if key not in _STATE["kernels"]:
-        _STATE["kernels"][key] = make_kernels(consts)
+        _STATE["kernels"][key] = make_kernels(consts, lanes)
     return _STATE["kernels"][key]
+
+
+def cpu_threads() -> int:
+    """Threads Taichi's CPU backend runs a parallel loop on (after :func:`init_backend`)."""
+    import taichi as ti
+    return int(ti.lang.impl.current_cfg().cpu_max_num_threads)
+
+
+def auto_lanes(lanes: int, n_instances: int, arch: str, threads: int) -> int:
+    """The ``auto`` layout's lane width: ``lanes`` on a CPU backend when the ensemble fills
+    every thread with a full lane group (N ≥ lanes × threads), else 1 (one instance per
+    thread; always on GPUs). docs/scheme.md, "Layout and backends", has the measured
+    crossover."""
+    on_cpu = arch in ("x64", "arm64")
+    return lanes if on_cpu and n_instances >= lanes * threads else 1
+
+
+def layout_lanes(config: EngineConfig, n_instances: int, arch: str) -> int:
+    """Lane width W of a run (1: the scalar layout): ``config.layout`` (``auto`` may be
+    overridden by the environment variable ``PANTOTAICHI_LAYOUT`` = scalar | lanes | auto,
+    e.g. on a machine with a cold compile cache), ``config.lanes`` for ``lanes``."""
+    layout = config.layout
+    if layout == "auto":
+        layout = os.environ.get(LAYOUT_ENV, "auto").strip().lower() or "auto"
+        if layout not in LAYOUTS:
+            raise ValueError(f"{LAYOUT_ENV}={layout!r}: choose from {', '.join(LAYOUTS)}")
+    if layout == "scalar":
+        return 1
+    if layout == "lanes":
+        return int(config.lanes)
+    return auto_lanes(int(config.lanes), n_instances, arch, cpu_threads() if arch in ("x64", "arm64") else 1)
 
 
 def _beam_arrays(model, dt):
@@ -101,33 +143,51 @@ def _ndarray(ti, arr, real):
     return a
 
 
+def _lane_ndarray(ti, arr, real):
+    """An ndarray of lane vectors from a (n_groups, m, W) array (``LaneSlots.to_lanes``)."""
+    a = ti.Vector.ndarray(arr.shape[2], real, shape=arr.shape[:2])
+    a.from_numpy(arr.astype(np.float64 if real == ti.f64 else np.float32))
+    return a
+
+
 ADVANCE_ARRAYS = ("qp", "vp", "qc", "vc", "qc0", "w", "x", "des", "mu", "rough", "group", "sfac", "kband",
                   "mband", "mfac", "dead", "out", "snap", "run")
 """The ndarray arguments of the ``advance`` kernel, in order (taichi_kernels/kernels.py)."""
 
 
-def _advance_arrays(ti, model, dt, real, state, n_rec, n_snap) -> list:
+def _advance_arrays(ti, model, dt, real, state, n_rec, n_snap, slots: LaneSlots) -> list:
     """The ``advance`` kernel's ndarrays (in :data:`ADVANCE_ARRAYS` order) for the start
-    ``state`` = (q_p, q̇_p, q_c, q̇_c), room for ``n_rec`` output rows and ``n_snap`` snapshots."""
-    n, nnode = model.n_instances, model.line.n_dof // 2
-    kband, sfac, mband, mfac, group = _beam_arrays(model, dt)
+    ``state`` = (q_p, q̇_p, q_c, q̇_c) (per instance), room for ``n_rec`` output rows and
+    ``n_snap`` snapshots per slot, instances in the lanes of ``slots``."""
+    n_slots, nnode = len(slots.slots), model.line.n_dof // 2
+    kband, sfac, mband, mfac, _group = _beam_arrays(model, dt)
     arrays = dict(zip(("qp", "vp", "qc", "vc"), state))
-    arrays.update(qc0=model.qc0, w=np.zeros_like(model.qc0), x=np.zeros_like(model.qc0), des=design_matrix(model),
-                  mu=model.mu, rough=model.roughness, group=group, sfac=sfac, kband=kband, mband=mband, mfac=mfac,
-                  dead=np.zeros(n, np.int32), out=np.zeros((n, n_rec, OutputRow(model.n_contacts).width)),
-                  snap=np.zeros((n, n_snap, nnode)), run=run_vector(model))
-    return [_ndarray(ti, arrays[name], real) for name in ADVANCE_ARRAYS]
+    arrays.update(qc0=model.qc0, w=np.zeros_like(model.qc0), x=np.zeros_like(model.qc0), des=design_matrix(model))
+    arrays = {name: _lane_ndarray(ti, slots.to_lanes(a), real) for name, a in arrays.items()}
+    plain = dict(mu=np.asarray(model.mu)[slots.slots], rough=np.asarray(model.roughness)[slots.slots],
+                 group=slots.group, sfac=sfac, kband=kband, mband=mband, mfac=mfac,
+                 dead=np.zeros(n_slots, np.int32), out=np.zeros((n_slots, n_rec, OutputRow(model.n_contacts).width)),
+                 snap=np.zeros((n_slots, n_snap, nnode)), run=run_vector(model))
+    arrays.update({name: _ndarray(ti, a, real) for name, a in plain.items()})
+    return [arrays[name] for name in ADVANCE_ARRAYS]
 
 
-def _stride(consts: dict, n: int) -> int:
-    """Iterations per instance of the ``advance`` loop (see its comment): spreads a small
+def _slots(model, lanes: int, order=None) -> LaneSlots:
+    """The instances' lane slots, grouped by support factor as :func:`_beam_arrays` numbers them."""
+    return LaneSlots(np.unique(model.support_factor, return_inverse=True)[1], lanes, order)
+
+
+def _stride(consts: dict, n_groups: int) -> int:
+    """Iterations per lane group of the ``advance`` loop (see its comment): spreads a small
     ensemble over the CPU's cores; 1 on a GPU."""
-    return 1 if consts["block_dim"] > 1 else max(1, -(-2048 // n))
+    return 1 if consts["block_dim"] > 1 else max(1, -(-2048 // n_groups))
 
 
-def advance_states(model, state, t: float, n_steps: int, config: EngineConfig | None = None):
+def advance_states(model, state, t: float, n_steps: int, config: EngineConfig | None = None, *,
+                   order=None):
     """Run the ``advance`` kernel ``n_steps`` steps of ``config.dt`` from ``state`` =
-    (q_p, q̇_p, q_c, q̇_c) (N, ·) at time t [s], recording nothing.
+    (q_p, q̇_p, q_c, q̇_c) (N, ·) at time t [s], recording nothing, in the layout of ``config``
+    (``order``: see :class:`LaneSlots`).
 
     Returns the new state and ``dead`` (N,) (1 + index of the step an instance failed the
     divergence test at, 0 if it did not): the Taichi twin of repeated
@@ -135,40 +195,76 @@ def advance_states(model, state, t: float, n_steps: int, config: EngineConfig | 
     """
     import taichi as ti
     config = config or EngineConfig()
-    init_backend(config.backend, config.precision)
+    arch = init_backend(config.backend, config.precision)
     consts = _constants(model, config)
-    kern = _kernels(consts)
-    args = _advance_arrays(ti, model, config.dt, kern["real"], state, 1, 1)
-    kern["advance"](n_steps, 0, t, config.dt, n_steps + 1, 0, 0, 0, _stride(consts, model.n_instances), *args)
+    lanes = layout_lanes(config, model.n_instances, arch)
+    kern, slots = _kernels(consts, lanes), _slots(model, lanes, order)
+    args = _advance_arrays(ti, model, config.dt, kern["real"], state, 1, 1, slots)
+    kern["advance"](n_steps, 0, t, config.dt, n_steps + 1, 0, 0, 0, _stride(consts, slots.n_groups), *args)
     ti.sync()
-    return tuple(args[i].to_numpy() for i in range(4)), args[ADVANCE_ARRAYS.index("dead")].to_numpy()
+    new = tuple(slots.from_lanes(args[i].to_numpy()) for i in range(4))
+    return new, args[ADVANCE_ARRAYS.index("dead")].to_numpy()[slots.first]
+
+
+def evaluate_states(model, t: float, state, config: EngineConfig | None = None) -> tuple:
+    """q̈_p (N, n_p), contact forces F (N, k) and beam loads Q_c (N, n_dof) of the ``evaluate``
+    kernel at ``state`` = (q_p, q̇_p, q_c, q̇_c) and time t [s] (the right-hand-side parity test)."""
+    import taichi as ti
+    config = config or EngineConfig()
+    arch = init_backend(config.backend, config.precision)
+    lanes = layout_lanes(config, model.n_instances, arch)
+    kern, slots = _kernels(_constants(model, config), lanes), _slots(model, lanes)
+    n = model.n_instances
+    lane_in = [*state, design_matrix(model)]
+    outs = [np.zeros((n, model.n_coords)), np.zeros((n, model.n_contacts)), np.zeros((n, model.line.n_dof))]
+    lane_args = [_lane_ndarray(ti, slots.to_lanes(a), kern["real"]) for a in lane_in + outs]
+    tabs = [_ndarray(ti, np.asarray(a)[slots.slots], kern["real"]) for a in (model.mu, model.roughness)]
+    kern["evaluate"](t, *lane_args[:5], *tabs, *lane_args[5:], _ndarray(ti, run_vector(model), kern["real"]))
+    return tuple(slots.from_lanes(a.to_numpy()) for a in lane_args[5:])
 
 
 def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool = False,
-                    progress=None, on_chunk=None) -> list:
-    """Advance all instances in Taichi kernels; returns a list of :class:`Result`."""
+                    progress=None, on_chunk=None, order=None) -> list:
+    """Advance all instances in Taichi kernels; returns a list of :class:`Result`
+    (``order``: instances into chosen lanes, :class:`LaneSlots`; tests only)."""
     import taichi as ti
     config = config or EngineConfig()
     plan = step_plan(model.timeline, config.dt)
     arch = init_backend(config.backend, config.precision)
     consts = _constants(model, config)
+    lanes = layout_lanes(config, model.n_instances, arch)
     t0 = time.perf_counter()
-    kern = _kernels(consts)
+    kern, slots = _kernels(consts, lanes), _slots(model, lanes, order)
     snap_every = max(int(config.snapshot_every), 0)
     per_launch = _launch_steps(config, plan, snap_every)
     n_rec = per_launch // plan.rec_every
     n_snap = n_rec // snap_every if snap_every else 1
     state = (model.q_start, np.zeros_like(model.q_start), model.qc_start, np.zeros_like(model.qc_start))
-    args = _advance_arrays(ti, model, plan.dt, kern["real"], state, n_rec, n_snap)
-    arrays = dict(zip(ADVANCE_ARRAYS, args))
-    stride = _stride(consts, model.n_instances)
+    args = _advance_arrays(ti, model, plan.dt, kern["real"], state, n_rec, n_snap, slots)
+    stride = _stride(consts, slots.n_groups)
     kern["advance"](0, 0, plan.t_start, plan.dt, plan.rec_every, snap_every, 0, 0, stride, *args)   # compile
     ti.sync()
     compile_s = time.perf_counter() - t0
+    run = _run_launches(model, plan, kern, args, slots, stride, per_launch, snap_every, progress, on_chunk)
+    dead = run["dead"]
+    reasons = [reason(plan.time(d - 1), plan.dt) if d else "" for d in dead]
+    meta = {"engine": "taichi", "backend": arch, "dt": plan.dt, "precision": config.precision,
+            "wall_s": run["wall_s"], "cpu_s": run["cpu_s"], "compile_s": compile_s, "n_instances": model.n_instances,
+            "layout": "lanes" if lanes > 1 else "scalar", "lanes": lanes, "n_slots": len(slots.slots),
+            "scheme": "imex-heun-trapezoidal", "order": 2}
+    return build_results(model, plan, run["rec"], run["snaps"], snap_every, dead > 0, reasons, meta, extended,
+                         config.keep_histories)
+
+
+def _run_launches(model, plan, kern, args, slots, stride, per_launch, snap_every, progress, on_chunk) -> dict:
+    """The launches of a run: samples and snapshots decoded per instance after each, handed
+    to the live callback; the histories, ``dead`` (N,), wall and process CPU time [s]."""
+    import taichi as ti
+    arrays = dict(zip(ADVANCE_ARRAYS, args))
     rec, snaps = _initial_samples(model, snap_every)
     emitter = ChunkEmitter(model, on_chunk)
     snap_times = emitter.t[::max(snap_every, 1)]
-    start = time.perf_counter()
+    start, cpu0 = time.perf_counter(), time.process_time()
     done = 0
     while done < plan.n_steps:
         steps = min(per_launch, plan.n_steps - done)
@@ -178,25 +274,20 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
                         *args)
         ti.sync()
         done += steps
-        out = arrays["out"].to_numpy()[:, : steps // plan.rec_every]
+        out = arrays["out"].to_numpy()[slots.first, : steps // plan.rec_every]
         OutputRow(model.n_contacts).append_rows(out, rec)
         if snaps is not None:
             m = (done // plan.rec_every) // snap_every + 1 - len(snaps)
-            snaps.extend(np.transpose(arrays["snap"].to_numpy()[:, :m], (1, 0, 2)))
-        dead = arrays["dead"].to_numpy()
+            snaps.extend(np.transpose(arrays["snap"].to_numpy()[slots.first, :m], (1, 0, 2)))
+        dead = arrays["dead"].to_numpy()[slots.first]
         emitter.emit(rec, snaps, dead > 0, snap_times)
         if progress is not None:
             progress(done, plan.n_steps)
-    wall = time.perf_counter() - start
-    dead = arrays["dead"].to_numpy()
-    reasons = [reason(plan.time(d - 1), plan.dt) if d else "" for d in dead]
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu0
     recs = {k: np.stack(v, axis=1) for k, v in rec.items()}
     snap_arr = np.stack(snaps, axis=1) if snaps is not None else None
-    meta = {"engine": "taichi", "backend": arch, "dt": plan.dt, "precision": config.precision,
-            "wall_s": wall, "compile_s": compile_s, "n_instances": model.n_instances,
-            "scheme": "imex-heun-trapezoidal", "order": 2}
-    return build_results(model, plan, recs, snap_arr, snap_every, dead > 0, reasons, meta, extended,
-                         config.keep_histories)
+    return {"rec": recs, "snaps": snap_arr, "dead": arrays["dead"].to_numpy()[slots.first], "wall_s": wall,
+            "cpu_s": cpu}
 
 
 def _launch_steps(config, plan, snap_every) -> int:

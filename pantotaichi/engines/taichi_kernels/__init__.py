@@ -3,15 +3,21 @@
 Twin of the numpy physics (``model/multibody.py``, ``lumped.py``, ``contact.py``,
 ``dynamics.py``) and of the step in ``numpy_engine.py``: ``tests/test_taichi_engine.py``
 checks parity of the right-hand side at random states, ``tests/test_step_parity.py`` of
-whole steps from the same state and of the divergence test. One thread per instance;
-each thread runs many time steps per launch (NOTES-API: fastest layout on the CPU),
-keeping the pantograph state in registers and the beam state in instance-major ndarrays.
+whole steps from the same state and of the divergence test. One thread per *lane group* of
+W instances (``lanes.py``; W = 1: one thread per instance, the scalar layout); each thread
+runs many time steps per launch (NOTES-API: fastest layout on the CPU), keeping the
+pantograph states in registers and the beam states in ndarrays of lanes ``x[g, dof]``
+(dof-major, the W instances of a dof adjacent). Every piece is written once, over lanes,
+and serves every W; ``tests/test_lanes.py`` checks that W lanes give the scalar results
+bitwise.
 
 Pieces (each a factory of ``ti.func``s taking the compile-time constants ``c`` from
 ``taichi_engine._constants``; Python ints and floats become compile-time constants):
 
 - :mod:`.layout` — columns of the design matrix, slots of the run vector, columns of an
-  output row (the one home of these layouts; no Taichi import);
+  output row, the instances' lane slots (the one home of these layouts; no Taichi import);
+- :mod:`.typedefs` — the types of one compilation (precision, lane width);
+- :mod:`.lanes` — lane-wise gathers, scatters and the freezing of a diverged lane;
 - :mod:`.contact` — moving contacts: positions, Hermite interpolation of the wire, penalty
   law, friction (SPEC §2.1, §2.3);
 - :mod:`.multibody` — multibody pantograph: generalised force, joint constraints, reduced
@@ -24,7 +30,8 @@ Pieces (each a factory of ``ti.func``s taking the compile-time constants ``c`` f
 This ``__init__`` imports nothing, so ``layout`` can be read without starting Taichi. The
 kernel modules have no ``from __future__ import annotations``: Taichi reads the
 annotations (``ti.template()``) as objects. Statement order matters to the last bit under
-Taichi's fast math (docs/scheme.md, "Layout and backends"). Local vectors and matrices are
+Taichi's fast math, which the engine therefore turns off (docs/scheme.md, "Layout and
+backends"). Local vectors, matrices and the Python lists of lanes (``multibody.py``) are
 passed to ``ti.func``s by value: passing them as ``ti.template()`` (by reference) saved
 little compile time and changed the lumped variant's results with ``fast_math=False``
 (Taichi 1.7.4); only ndarrays are templates.

@@ -1,8 +1,9 @@
 """Layouts of the arrays the Taichi kernels share with their driver (``taichi_engine.py``).
 
 The one home of: the columns of the per-instance design matrix (one set per pantograph
-variant), the slots of the run-protocol vector, and the columns of an output row (one
-recorded sample of one instance). Plain Python ints, so the kernels take them as
+variant), the slots of the run-protocol vector, the columns of an output row (one
+recorded sample of one instance), and which instance runs in which lane of which lane
+group (:class:`LaneSlots`). Plain Python ints and numpy, so the kernels take the columns as
 compile-time constants; no Taichi import here.
 """
 from __future__ import annotations
@@ -86,3 +87,45 @@ class OutputRow:
         for r in range(out.shape[1]):
             for name in CHANNELS:
                 rec[name].append(out[:, r, self.columns(name)])
+
+
+class LaneSlots:
+    """Instances in lane groups of W (``lanes.py``): slot ``g W + l`` is lane l of group g.
+
+    Instances are sorted (stably) by support-factor group and every group is padded up to a
+    multiple of W with copies of its last instance, so all lanes of a lane group share the
+    beam factors; padding lanes run and their outputs are dropped. W = 1 is one instance per
+    slot (no padding). ``order`` (a permutation of the instances, applied before grouping)
+    puts instances into chosen lanes (the lane-position tests).
+
+    ``slots`` (n_slots,): the instance of each slot; ``group`` (n_groups,) i32: the support
+    group of each lane group; ``first`` (N,): the slot whose results an instance returns.
+    """
+
+    def __init__(self, support_group: np.ndarray, lanes: int, order=None):
+        support_group = np.asarray(support_group)
+        n, self.lanes = len(support_group), int(lanes)
+        order = np.arange(n) if order is None else np.asarray(order)
+        slots, group = [], []
+        for gi in np.unique(support_group):
+            idx = order[support_group[order] == gi]
+            idx = np.concatenate([idx, np.repeat(idx[-1], (-len(idx)) % self.lanes)])
+            slots.append(idx)
+            group += [gi] * (len(idx) // self.lanes)
+        self.slots = np.concatenate(slots)
+        self.group = np.asarray(group, np.int32)
+        self.first = np.unique(self.slots, return_index=True)[1]    # every instance has a slot
+
+    @property
+    def n_groups(self) -> int:
+        return len(self.group)
+
+    def to_lanes(self, a: np.ndarray) -> np.ndarray:
+        """Per-instance rows (N, m) → lane-group array (n_groups, m, W): ``[g, j, l]`` is
+        column j of the instance in slot g W + l."""
+        a = np.asarray(a)[self.slots]
+        return np.ascontiguousarray(a.reshape(self.n_groups, self.lanes, -1).transpose(0, 2, 1))
+
+    def from_lanes(self, arr: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`to_lanes`: (n_groups, m, W) → per-instance rows (N, m)."""
+        return np.asarray(arr).transpose(0, 2, 1).reshape(len(self.slots), -1)[self.first]

@@ -4,7 +4,10 @@ q̈_p from the reduced multiplier system (Φ_q M⁻¹ Φ_qᵀ) λ = Φ_q M⁻¹ 
 γ = γ0 − 2α Φ̇ − β² Φ, q̈ = M⁻¹ (Q − Φ_qᵀ λ), assembled over the statically non-zero
 entries of Φ_q only and solved by an unrolled Cholesky factorisation. Coordinates,
 bodies and joints by the names of ``model/multibody.py``; the state and forces come in
-as values, the design as ``des[s_inst, column]``.
+as values ((rows, W) lane matrices, ``lanes.py``), the design as ``des[g, column]``. The
+small dense objects are Python containers of lanes, unrolled at compile time: Φ_q as
+``jac[r][j]`` over its static non-zeros only, Φ and γ as lists, the lower triangle of the
+reduced matrix and its factor as ``a[i][j]`` (j ≤ i).
 """
 
 import taichi as ti
@@ -47,62 +50,66 @@ def sparsity(c: dict):
     return row_cols, col_rows, common
 
 
-def make_cholesky_solve(n: int, real):
-    """``solve(a, b)``: x with a x = b for SPD n×n ``a`` (lower triangle filled), unrolled."""
+def make_cholesky_solve(n: int, kt):
+    """``solve(a, b)``: x with a x = b for SPD n×n ``a`` (lower triangle ``a[i][j]``, j ≤ i;
+    ``b``, x: lists of n lanes), unrolled."""
+    lane = kt.lane
 
     @ti.func
     def solve(a, b):
-        lo = ti.Matrix.zero(real, n, n)
+        lo = [[lane(0.0) for _j in ti.static(range(i + 1))] for i in ti.static(range(n))]
         for i in ti.static(range(n)):
             for j in ti.static(range(i + 1)):
-                sm = a[i, j]
+                sm = a[i][j]
                 for k in ti.static(range(j)):
-                    sm -= lo[i, k] * lo[j, k]
+                    sm -= lo[i][k] * lo[j][k]
                 if ti.static(i == j):
-                    lo[i, i] = ti.sqrt(sm)
+                    lo[i][i] = ti.sqrt(sm)
                 else:
-                    lo[i, j] = sm / lo[j, j]
-        y = ti.Vector.zero(real, n)
+                    lo[i][j] = sm / lo[j][j]
+        y = [lane(0.0) for _i in ti.static(range(n))]
         for i in ti.static(range(n)):
             sm = b[i]
             for k in ti.static(range(i)):
-                sm -= lo[i, k] * y[k]
-            y[i] = sm / lo[i, i]
-        x = ti.Vector.zero(real, n)
+                sm -= lo[i][k] * y[k]
+            y[i] = sm / lo[i][i]
+        x = [lane(0.0) for _i in ti.static(range(n))]
         for i in ti.static(range(n - 1, -1, -1)):
             sm = y[i]
             for k in ti.static(range(i + 1, n)):
-                sm -= lo[k, i] * x[k]
-            x[i] = sm / lo[i, i]
+                sm -= lo[k][i] * x[k]
+            x[i] = sm / lo[i][i]
         return x
 
     return solve
 
 
 def make_generalised_force(c: dict, kt, uplift):
-    """``force(s_inst, t, q, v, F, fr, des, run)``: Q_p with gravity, drive (uplift moment T0(t)),
+    """``force(g, t, q, v, F, fr, des, run)``: Q_p with gravity, drive (uplift moment T0(t)),
     spring boxes, balance spring, contact forces F and friction moments μF (SPEC §2.1)."""
     bs, kr, cphi, phi40 = c["bs"], c["kr"], c["cphi"], c["phi40"]
-    drive_k, drive_c = c["kt"], c["ct"]
-    weight, vecp = c["weight"], kt.vecp
+    drive_k, drive_c, real = c["kt"], c["ct"], kt.real
+    weight_rows = [[float(x)] * kt.W for x in c["weight"]]
     Y4, PHI4, YS1, YS2, PHI1, PHI3 = mbm.Y4, mbm.PHI4, mbm.YS1, mbm.YS2, mbm.PHI1, mbm.PHI3
 
     @ti.func
-    def force(s_inst, t, q, v, F, fr, des: ti.template(), run: ti.template()):
-        l0, lk, kb, cb, f0 = (des[s_inst, D.L0], des[s_inst, D.LK], des[s_inst, D.KB], des[s_inst, D.CB],
-                              des[s_inst, D.F0S])
-        c4, s4 = ti.cos(q[PHI4]), ti.sin(q[PHI4])
-        fn1 = f0 + kb * (q[Y4] - l0 * s4 + lk + bs - q[YS1]) + cb * (v[Y4] - l0 * c4 * v[PHI4] - v[YS1])
-        fn2 = f0 + kb * (q[Y4] + l0 * s4 + lk + bs - q[YS2]) + cb * (v[Y4] + l0 * c4 * v[PHI4] - v[YS2])
-        m_r = kr * (q[PHI4] - phi40) + cphi * v[PHI4]
-        Q = vecp(weight)
-        Q[PHI1] += (uplift(t, des, s_inst, D.T0, D.T0_TOUCH, run) - drive_k * (q[PHI1] - des[s_inst, D.PHI1_REF])
-                    - drive_c * v[PHI1])
-        Q[PHI3] += m_r
-        Q[Y4] -= fn1 + fn2
-        Q[PHI4] += l0 * c4 * (fn1 - fn2) + fr[0] * (q[YS1] - q[Y4]) + fr[1] * (q[YS2] - q[Y4]) - m_r
-        Q[YS1] += fn1 - F[0]
-        Q[YS2] += fn2 - F[1]
+    def force(g, t, q, v, F, fr, des: ti.template(), run: ti.template()):
+        l0, lk, kb, cb, f0 = des[g, D.L0], des[g, D.LK], des[g, D.KB], des[g, D.CB], des[g, D.F0S]
+        c4, s4 = ti.cos(q[PHI4, :]), ti.sin(q[PHI4, :])
+        fn1 = (f0 + kb * (q[Y4, :] - l0 * s4 + lk + bs - q[YS1, :])
+               + cb * (v[Y4, :] - l0 * c4 * v[PHI4, :] - v[YS1, :]))
+        fn2 = (f0 + kb * (q[Y4, :] + l0 * s4 + lk + bs - q[YS2, :])
+               + cb * (v[Y4, :] + l0 * c4 * v[PHI4, :] - v[YS2, :]))
+        m_r = kr * (q[PHI4, :] - phi40) + cphi * v[PHI4, :]
+        Q = ti.Matrix(weight_rows, real)
+        Q[PHI1, :] += (uplift(t, des, g, D.T0, D.T0_TOUCH, run) - drive_k * (q[PHI1, :] - des[g, D.PHI1_REF])
+                       - drive_c * v[PHI1, :])
+        Q[PHI3, :] += m_r
+        Q[Y4, :] -= fn1 + fn2
+        Q[PHI4, :] += (l0 * c4 * (fn1 - fn2) + fr[0, :] * (q[YS1, :] - q[Y4, :]) + fr[1, :] * (q[YS2, :] - q[Y4, :])
+                       - m_r)
+        Q[YS1, :] += fn1 - F[0, :]
+        Q[YS2, :] += fn2 - F[1, :]
         return Q
 
     return force
@@ -111,7 +118,8 @@ def make_generalised_force(c: dict, kt, uplift):
 def make_constraints(c: dict, kt):
     """``constraints(q, v)`` → Φ, Φ_q, γ0 of the five revolute joints (as
     ``multibody.constraint_terms``)."""
-    sides, real = joint_sides(c), kt.real
+    sides, lane = joint_sides(c), kt.lane
+    row_cols, _col_rows, _common = sparsity(c)
 
     @ti.func
     def rot(phi, ux, uy):
@@ -120,23 +128,23 @@ def make_constraints(c: dict, kt):
 
     @ti.func
     def constraints(q, v):
-        jac = ti.Matrix.zero(real, NC, NB)
-        phi = ti.Vector.zero(real, NC)
-        gam = ti.Vector.zero(real, NC)
+        jac = [{j: lane(0.0) for j in ti.static(row_cols[r])} for r in ti.static(range(NC))]
+        phi = [lane(0.0) for _r in ti.static(range(NC))]
+        gam = [lane(0.0) for _r in ti.static(range(NC))]
         for side in ti.static(sides):
             rx, ry, sg, x, y, ang, ux, uy = ti.static(*side)
             if ti.static(x < 0):
                 phi[rx] += sg * ux
                 phi[ry] += sg * uy
             else:
-                ru_x, ru_y, dru_x, dru_y = rot(q[ang], ux, uy)
-                phi[rx] += sg * (q[x] + ru_x)
-                phi[ry] += sg * (q[y] + ru_y)
-                jac[rx, x] += sg
-                jac[ry, y] += sg
-                jac[rx, ang] += sg * dru_x
-                jac[ry, ang] += sg * dru_y
-                w2 = v[ang] * v[ang]
+                ru_x, ru_y, dru_x, dru_y = rot(q[ang, :], ux, uy)
+                phi[rx] += sg * (q[x, :] + ru_x)
+                phi[ry] += sg * (q[y, :] + ru_y)
+                jac[rx][x] += sg
+                jac[ry][y] += sg
+                jac[rx][ang] += sg * dru_x
+                jac[ry][ang] += sg * dru_y
+                w2 = v[ang, :] * v[ang, :]
                 gam[rx] += sg * ru_x * w2
                 gam[ry] += sg * ru_y * w2
         return phi, jac, gam
@@ -148,51 +156,51 @@ def make_reduced_system(c: dict, kt):
     """``reduced(jac, phi, gam, v, Q)`` → lower triangle of Φ_q M⁻¹ Φ_qᵀ and
     Φ_q M⁻¹ Q − γ with Baumgarte's γ = γ0 − 2α Φ̇ − β² Φ, over the non-zeros of Φ_q."""
     row_cols, _col_rows, common = sparsity(c)
-    inv_mass, alpha, beta, real = [1.0 / m for m in c["mass"]], c["baum_alpha"], c["baum_beta"], kt.real
+    inv_mass, alpha, beta, lane = [1.0 / m for m in c["mass"]], c["baum_alpha"], c["baum_beta"], kt.lane
 
     @ti.func
     def reduced(jac, phi, gam, v, Q):
-        a_mat = ti.Matrix.zero(real, NC, NC)
-        rhs = ti.Vector.zero(real, NC)
+        a_mat = [[lane(0.0) for _r2 in ti.static(range(r + 1))] for r in ti.static(range(NC))]
+        rhs = [lane(0.0) for _r in ti.static(range(NC))]
         for r in ti.static(range(NC)):
-            phidot = 0.0
+            phidot = lane(0.0)
             for j in ti.static(row_cols[r]):
-                phidot += jac[r, j] * v[j]
-                rhs[r] += jac[r, j] * Q[j] * inv_mass[j]
+                phidot += jac[r][j] * v[j, :]
+                rhs[r] += jac[r][j] * Q[j, :] * inv_mass[j]
             rhs[r] -= gam[r] - 2 * alpha * phidot - beta * beta * phi[r]
             for r2 in ti.static(range(r + 1)):      # (a ti.func here would copy jac per entry)
-                sm = 0.0
+                sm = lane(0.0)
                 for j in ti.static(common[r][r2]):
-                    sm += jac[r, j] * jac[r2, j] * inv_mass[j]
-                a_mat[r, r2] = sm
+                    sm += jac[r][j] * jac[r2][j] * inv_mass[j]
+                a_mat[r][r2] = sm
         return a_mat, rhs
 
     return reduced
 
 
 def make_multibody(c: dict, kt, uplift):
-    """``acc(s_inst, t, q, v, F, fr, des, run)``: q̈_p of the multibody pantograph (SPEC §2.1)."""
+    """``acc(g, t, q, v, F, fr, des, run)``: q̈_p of the multibody pantograph (SPEC §2.1)."""
     force = make_generalised_force(c, kt, uplift)
     constraints = make_constraints(c, kt)
     reduced = make_reduced_system(c, kt)
-    solve = make_cholesky_solve(NC, kt.real)
+    solve = make_cholesky_solve(NC, kt)
     _row_cols, col_rows, _common = sparsity(c)
-    inv_mass, vecp = [1.0 / m for m in c["mass"]], kt.vecp
+    inv_mass, real, n_p, W = [1.0 / m for m in c["mass"]], kt.real, kt.n_p, kt.W
 
     @ti.func
-    def acc(s_inst, t, q, v, F, fr, des: ti.template(), run: ti.template()):
-        Q = force(s_inst, t, q, v, F, fr, des, run)
+    def acc(g, t, q, v, F, fr, des: ti.template(), run: ti.template()):
+        Q = force(g, t, q, v, F, fr, des, run)
         phi, jac, gam = constraints(q, v)
         a_mat, rhs = reduced(jac, phi, gam, v, Q)
         lam = solve(a_mat, rhs)
-        out = vecp(0.0)
+        out = ti.Matrix.zero(real, n_p, W)
         for j in ti.static(range(NB)):         # q̈ = M⁻¹ (Q − Φ_qᵀ λ) on the bodies
-            sm = Q[j]
+            sm = Q[j, :]
             for r in ti.static(col_rows[j]):
-                sm -= jac[r, j] * lam[r]
-            out[j] = sm * inv_mass[j]
+                sm -= jac[r][j] * lam[r]
+            out[j, :] = sm * inv_mass[j]
         for j in ti.static((mbm.YS1, mbm.YS2)):  # the strips carry no joint
-            out[j] = Q[j] * inv_mass[j]
+            out[j, :] = Q[j, :] * inv_mass[j]
         return out
 
     return acc
