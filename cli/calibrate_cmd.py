@@ -83,7 +83,8 @@ def calibrate(
                                                  "none"),
     n_scan: int = typer.Option(64, "--n-scan", help="scrambled Sobol points of the scan"),
     objective: str = typer.Option("rms", help="rms (weighted RMS of relative errors of the seed means) | mean-max "
-                                              "(mean over seeds of the largest relative error)"),
+                                              "(mean over seeds of the largest relative error) | worst (largest weighted relative "
+                                              "error of the seed means)"),
     refine: bool = typer.Option(True, "--refine/--no-refine", help="coordinate search from the best scan point"),
     refine_steps: int = typer.Option(4, help="halving steps of the coordinate search"),
     refine_passes: int = typer.Option(3, help="at most this many passes per step"),
