@@ -211,18 +211,10 @@ def main() -> None:
               else (args.stage,))
     for st in stages:
         t0 = time.perf_counter()
-        if st == "scan":
-            stage_scan(targets, root)
-        elif st == "inner":
-            stage_inner(targets, root)
-        elif st == "final":
-            stage_final(targets, root)
-        elif st == "seeds64":
-            stage_seeds64(targets, root)
-        elif st == "band1":
-            stage_band1(targets, root)
-        elif st == "prior":
-            stage_prior(targets, root)
+        simple = {"scan": stage_scan, "inner": stage_inner, "final": stage_final, "seeds64": stage_seeds64,
+                  "band1": stage_band1, "prior": stage_prior}
+        if st in simple:
+            simple[st](targets, root)
         elif st == "check":
             stage_check(targets, root, args.check_seeds, args.check_dt, args.check_params)
         elif st == "preset":

@@ -7,6 +7,8 @@ scalar operations in the scalar order, so every comparison here is bitwise. The 
 tested at W = 2 (a cold compile of ~20 s; W = 8 takes ~2–2.5 min): the same code at every W,
 only the number of lanes differs. One test runs the production width W = 8 once.
 """
+import os
+
 import numpy as np
 import pytest
 
@@ -115,6 +117,11 @@ def test_auto_rule_and_override(monkeypatch):
     on GPUs; the environment overrides auto only; bad settings are refused."""
     assert te.auto_lanes(8, 16, "x64", 2) == 8 and te.auto_lanes(8, 15, "x64", 2) == 1
     assert te.auto_lanes(8, 10**5, "cuda", 1) == 1
+    # a kernel not compiled yet: lanes only for a run that repays the cold compile
+    cold = te.COLD_WORK_PER_THREAD * 2
+    assert te.auto_lanes(8, 16, "x64", 2, work=cold - 1, compiled=False) == 1
+    assert te.auto_lanes(8, 16, "x64", 2, work=cold, compiled=False) == 8
+    assert te.auto_lanes(8, 16, "x64", 2, work=1.0, compiled=True) == 8
     monkeypatch.setenv(te.LAYOUT_ENV, "auto")
     te.init_backend("cpu", "f64")
     n_full = 8 * te.cpu_threads()
@@ -131,3 +138,28 @@ def test_auto_rule_and_override(monkeypatch):
     for bad in (dict(layout="vector"), dict(lanes=0), dict(lanes=2.5), dict(lanes=17)):
         with pytest.raises(ValueError):
             EngineConfig(**bad).validate()
+
+
+def test_auto_remembers_compiled_lane_kernels(monkeypatch, tmp_path):
+    """auto uses the lanes on a short run once the lane kernel of its constants is compiled
+    (this process, or a marker in the offline cache's folder), and not before."""
+    from pantotaichi.engines import lanecache
+    import taichi as ti
+    monkeypatch.setenv(te.LAYOUT_ENV, "auto")
+    te.init_backend("cpu", "f64")
+    cfg = ti.lang.impl.current_cfg()
+    monkeypatch.setattr(cfg, "offline_cache_file_path", str(tmp_path), raising=False)
+    if ti.lang.impl.current_cfg().offline_cache_file_path != str(tmp_path):
+        pytest.skip("this Taichi does not let the offline cache path be set at run time")
+    consts = {"test-constants": 1.0, "pid": os.getpid()}
+    n_full, work = 8 * te.cpu_threads(), 1e5
+    assert te.layout_lanes(EngineConfig(), n_full, "x64", work, consts) == 1
+    key = lanecache.kernel_key(consts, 8)
+    lanecache.mark_compiled(key)
+    assert te.layout_lanes(EngineConfig(), n_full, "x64", work, consts) == 8
+    assert (tmp_path / "pantotaichi-lanes" / key).exists()
+    lanecache._COMPILED.discard(key)                 # a later process: the marker alone
+    assert lanecache.is_compiled(key)
+    (tmp_path / "pantotaichi-lanes" / key).unlink()  # the cache cleared: forgotten
+    assert not lanecache.is_compiled(key)
+    assert lanecache.kernel_key(consts, 8) != lanecache.kernel_key(consts, 2)

@@ -11,6 +11,7 @@ fast math off every lane runs the scalar operations in the scalar order (bitwise
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import sys
 import time
@@ -21,6 +22,7 @@ from scipy.linalg import cholesky_banded
 from ..model import dynamics
 from ..config import LAYOUTS, EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
+from . import lanecache
 from .divergence import reason
 from .taichi_kernels.layout import LaneSlots, OutputRow, design_matrix, run_vector
 
@@ -99,19 +101,32 @@ def cpu_threads() -> int:
     return int(ti.lang.impl.current_cfg().cpu_max_num_threads)
 
 
-def auto_lanes(lanes: int, n_instances: int, arch: str, threads: int) -> int:
+COLD_WORK_PER_THREAD = 3e7
+"""Instance-steps per thread above which ``auto`` compiles a lane kernel cold: the lanes save
+≈ 4 µs of CPU per instance-step at dt 0.1 ms (5.8 → 1.7 µs, docs/benchmarks.md), a cold W = 8
+compile costs ≈ 120 s more than the scalar one, so a run of ≳ 120 s / 4 µs = 3·10⁷
+instance-steps per thread repays it (≈ 6000 instance-seconds at 0.1 ms on 2 threads)."""
+
+
+def auto_lanes(lanes: int, n_instances: int, arch: str, threads: int, work: float = math.inf,
+               compiled: bool = True) -> int:
     """The ``auto`` layout's lane width: ``lanes`` on a CPU backend when the ensemble fills
-    every thread with a full lane group (N ≥ lanes × threads), else 1 (one instance per
-    thread; always on GPUs). docs/scheme.md, "Layout and backends", has the measured
-    crossover."""
+    every thread with a full lane group (N ≥ lanes × threads) and the lane kernel is either
+    ``compiled`` already (:mod:`.lanecache`) or the run's ``work`` (instance-steps) repays a
+    cold compile (:data:`COLD_WORK_PER_THREAD` per thread); else 1 (one instance per thread;
+    always on GPUs). docs/scheme.md, "Layout and backends", has the measured crossover."""
     on_cpu = arch in ("x64", "arm64")
-    return lanes if on_cpu and n_instances >= lanes * threads else 1
+    repaid = compiled or work >= COLD_WORK_PER_THREAD * threads
+    return lanes if on_cpu and n_instances >= lanes * threads and repaid else 1
 
 
-def layout_lanes(config: EngineConfig, n_instances: int, arch: str) -> int:
+def layout_lanes(config: EngineConfig, n_instances: int, arch: str, work: float = math.inf,
+                 consts: dict | None = None) -> int:
     """Lane width W of a run (1: the scalar layout): ``config.layout`` (``auto`` may be
     overridden by the environment variable ``PANTOTAICHI_LAYOUT`` = scalar | lanes | auto,
-    e.g. on a machine with a cold compile cache), ``config.lanes`` for ``lanes``."""
+    e.g. on a machine with a cold compile cache), ``config.lanes`` for ``lanes``. ``work``
+    (instance-steps) and ``consts`` (the kernel's compile-time constants) let ``auto`` weigh a
+    cold compile; without them it answers as if the lane kernel were compiled."""
     layout = config.layout
     if layout == "auto":
         layout = os.environ.get(LAYOUT_ENV, "auto").strip().lower() or "auto"
@@ -121,7 +136,9 @@ def layout_lanes(config: EngineConfig, n_instances: int, arch: str) -> int:
         return 1
     if layout == "lanes":
         return int(config.lanes)
-    return auto_lanes(int(config.lanes), n_instances, arch, cpu_threads() if arch in ("x64", "arm64") else 1)
+    compiled = consts is None or lanecache.is_compiled(lanecache.kernel_key(consts, int(config.lanes)))
+    return auto_lanes(int(config.lanes), n_instances, arch, cpu_threads() if arch in ("x64", "arm64") else 1,
+                      work, compiled)
 
 
 def _beam_arrays(model, dt):
@@ -232,7 +249,7 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
     plan = step_plan(model.timeline, config.dt)
     arch = init_backend(config.backend, config.precision)
     consts = _constants(model, config)
-    lanes = layout_lanes(config, model.n_instances, arch)
+    lanes = layout_lanes(config, model.n_instances, arch, model.n_instances * plan.n_steps, consts)
     t0 = time.perf_counter()
     kern, slots = _kernels(consts, lanes), _slots(model, lanes, order)
     snap_every = max(int(config.snapshot_every), 0)
@@ -245,6 +262,8 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
     kern["advance"](0, 0, plan.t_start, plan.dt, plan.rec_every, snap_every, 0, 0, stride, *args)   # compile
     ti.sync()
     compile_s = time.perf_counter() - t0
+    if lanes > 1:
+        lanecache.mark_compiled(lanecache.kernel_key(consts, lanes))
     run = _run_launches(model, plan, kern, args, slots, stride, per_launch, snap_every, progress, on_chunk)
     dead = run["dead"]
     reasons = [reason(plan.time(d - 1), plan.dt) if d else "" for d in dead]
