@@ -23,16 +23,18 @@ linkage's kr) are constants of the Taichi kernels: every distinct value costs a 
 4. ``seeds64``: the five irregularity parameters again on 64 seeds from stage 3's optimum
    (16 seeds had let the search find a lucky corner: stage 3's J rose from 25.3 % to 36.3 %
    on 64 seeds), steps 1/8 → 1/32, profiles.
-5. ``band1``: the same with band 1's bounds widened (stage 4's optimum lay on them). Its
-   optimum is the ``paper`` preset.
-6. ``check``: the final set (or ``--check-params``) on ``--check-seeds`` seeds at ``--check-dt``.
+5. ``band1``: the same with band 1's bounds widened (stage 4's optimum lay on them).
+6. ``prior``: kr back to its a-priori 500 N·m/rad (stages 3–5 found it not identified: J
+   within 1.5 %-points over 100–3000), the five irregularity parameters refined again on the
+   same 64 seeds, profiles. Its optimum is the ``paper`` preset.
+7. ``check``: the final set (or ``--check-params``) on ``--check-seeds`` seeds at ``--check-dt``.
 
 Every stage writes ``calibrate``'s files into ``--out/stageN``; ``--stage preset --preset FILE``
 writes the ``paper`` preset (the fields that differ from ``line-test``, each commented) from
-stage 5, keeping the file's comment header. Wall times (2 shared cores): 12, 9, 10, 17 and
-14 min (docs/calibration.md#paper).
+stage 6, keeping the file's comment header. Wall times (2 shared cores): 12, 9, 10, 17, 14
+and 13 min (docs/calibration.md#paper).
 
-    python examples/calibrate_paper.py --stage all --out recordings/calibration-paper   # ≈ 62 min
+    python examples/calibrate_paper.py --stage all --out recordings/calibration-paper   # ≈ 75 min
     python examples/calibrate_paper.py --stage check --out recordings/calibration-paper
     python examples/calibrate_paper.py --stage preset --out recordings/calibration-paper \\
         --preset pantotaichi/params/presets/paper.toml

@@ -33,9 +33,14 @@ def _source_digest() -> str:
 
 
 def kernel_key(consts: dict, lanes: int) -> str:
-    """Hex key of one compiled kernel: constants, lane width, Taichi version, kernel source."""
+    """Hex key of one compiled kernel: constants, lane width, the Taichi config that keys its
+    offline cache (arch, CPU threads), Taichi version, kernel source."""
     import taichi as ti
-    text = repr((sorted(consts.items()), int(lanes), ti.__version__, _source_digest()))
+    cfg = ti.lang.impl.current_cfg()
+    # Taichi's offline cache keys a kernel by its config too: a process with another thread
+    # count (a Dask worker given 1 of 2 cores) compiles its own copy (measured: cold, 2 min)
+    config = (str(cfg.arch), int(cfg.cpu_max_num_threads))
+    text = repr((sorted(consts.items()), int(lanes), config, ti.__version__, _source_digest()))
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
