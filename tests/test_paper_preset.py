@@ -14,10 +14,10 @@ CALIBRATED = {
     "line.wire_irregularity_rms", "line.wire_irregularity_correlation",
     "line.wire_irregularity2_rms", "line.wire_irregularity2_wavelength", "line.wire_irregularity2_correlation",
     "pantograph.lower_arm_mass", "pantograph.lower_rod_mass", "pantograph.upper_arm_mass",
-    "pantograph.pitch_stiffness",
 }
-"""The free parameters of the calibration (docs/calibration.md#paper): the two bands of the
-wire irregularity, the three frame-link masses (one tied factor) and the balance-linkage kr."""
+"""The fields the calibration set (docs/calibration.md#paper): the two bands of the wire
+irregularity and the three frame-link masses (one tied factor). The balance-linkage kr was
+free in stages 1–5 but not identified, so the final stage keeps line-test's a-priori value."""
 
 
 def _flat(params) -> dict:
