@@ -118,15 +118,17 @@ def test_real_sigint_leaves_a_valid_archive(tmp_path):
     import sys
     import time
     path = tmp_path / "sig.mcap"
-    code = "from pantotaichi_cli.main import app; app()"
+    # the child gets Python's own SIGINT handler even when this process ignores SIGINT (a
+    # background job of a non-interactive shell does, and its children inherit SIG_IGN)
+    code = ("import signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
+            "from pantotaichi_cli.main import app; app()")
     proc = subprocess.Popen([sys.executable, "-c", code, "run", *SHORT[:4], "--t-end", "30", "--mcap", str(path)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=dict(os.environ, COLUMNS="100"))
     deadline = time.monotonic() + 60
     while not any(p.name.startswith(".sig.mcap.partial") for p in tmp_path.iterdir()):
         assert time.monotonic() < deadline and proc.poll() is None, proc.communicate()
         time.sleep(0.1)
-    # 27 s of running at dt 0.2 ms, many times this 1 s (with --t-end 6 a CI run once
-    # finished inside it); the signal ends the run long before
+    # 27 s of running at dt 0.2 ms, many times this 1 s; the signal ends the run long before
     time.sleep(1.0)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
