@@ -2,8 +2,9 @@
 calibrate`` against the paper's *own simulation* — Table 1's simulated column and Table 2,
 twelve total-force statistics (``examples/calibration/paper_tables_1_2.toml``) — in
 stages, because two of the seven free parameters (the frame-mass factor and the balance
-linkage's kr) are constants of the Taichi kernels: every distinct value costs a compile
-(≈ 10 s on 2 cores), the other five only change per-instance arrays (one launch for all).
+linkage's kr) were constants of the Taichi kernels when it ran: every distinct value cost a
+compile (≈ 10 s on 2 cores), the other five only change per-instance arrays (one launch for
+all). They are runtime values now (docs/scheme.md); the stages are kept as they ran.
 
 1. ``scan``: all seven free, a scrambled Sobol scan of 64 points on 4 seeds, no refinement —
    the basin. Same as::

@@ -1,8 +1,8 @@
 """Which lane kernels are already compiled on this machine (the ``auto`` layout's memory).
 
 A W = 8 lane kernel costs ≈ 2 min to compile cold (docs/scheme.md, "Layout and backends"),
-once per set of compile-time constants (pantograph masses, geometry, contact law, precision,
-W); Taichi's offline cache keeps it for later processes. ``auto`` therefore uses the lanes
+once per set of compile-time constants (the pantograph's joint geometry, the contact law,
+precision, W; not its masses or kr, which are runtime values); Taichi's offline cache keeps it for later processes. ``auto`` therefore uses the lanes
 on a kernel it knows to be compiled, or on a run long enough to repay a cold compile.
 
 A kernel counts as compiled when this process compiled it, or when a marker for its key

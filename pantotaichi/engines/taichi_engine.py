@@ -75,15 +75,13 @@ def _constants(model, config) -> dict:
          "block_dim": 1 if _STATE["arch"] in (None, "x64", "arm64") else 64}
     b = model.body
     if model.variant == "multibody":
+        # the joint geometry and Baumgarte's gains shape the kernel (sparsity of Φ_q); the
+        # masses, loads, kr, c_φ, drive and strip thickness are runtime values in the run
+        # vector (layout.BodySlots), so another pantograph of this geometry needs no compile
         pp = b.params
-        c.update(mass=[float(x) for x in b.mass], weight=[float(x) for x in b.weight],
-                 joint_a=[int(x) for x in b.joint_a], joint_ua=b.joint_ua.tolist(),
+        c.update(joint_a=[int(x) for x in b.joint_a], joint_ua=b.joint_ua.tolist(),
                  joint_b=[int(x) for x in b.joint_b], joint_ub=b.joint_ub.tolist(),
-                 bs=pp.strip_thickness, kr=pp.pitch_stiffness, cphi=pp.pitch_damping, phi40=pp.pitch_reference,
-                 kt=pp.drive_stiffness, ct=pp.drive_damping, baum_alpha=pp.baumgarte_alpha,
-                 baum_beta=pp.baumgarte_beta)
-    else:
-        c.update(lmass=b.mass.tolist(), lstiff=b.stiffness.tolist(), ldamp=b.damping.tolist())
+                 baum_alpha=pp.baumgarte_alpha, baum_beta=pp.baumgarte_beta)
     return c
 
 

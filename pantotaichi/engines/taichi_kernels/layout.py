@@ -43,20 +43,60 @@ def design_matrix(model) -> np.ndarray:
 
 
 class Run:
-    """Slots of the run-protocol vector (shared by the ensemble)."""
+    """Slots of the run vector (shared by the ensemble): the run protocol in the first
+    ``WIDTH`` slots, then the pantograph's body constants (:class:`BodySlots`) — runtime
+    values, not compile-time constants, so another pantograph (masses, kr, drive, lumped
+    chain) reuses a compiled kernel."""
 
     S0, T_RUN, RAISE_TIME, RAISING, ELEMENT_LENGTH = range(5)
     WIDTH = 5
 
 
+class BodySlots:
+    """Slots of the body constants in the run vector, after the :class:`Run` slots.
+
+    multibody (``model.body``, SPEC §2.1): ``inv_mass + j`` 1/M_jj [1/kg or 1/(kg m²)] and
+    ``weight + j`` the gravity load Q_g,j [N or N m] for each of the n_p coordinates, then the
+    strip thickness b_s [m], balance-linkage kr [N m/rad], pitch damping c_φ [N m s/rad],
+    reference pitch φ40 [rad], drive stiffness [N m/rad] and damping [N m s/rad].
+    lumped (``model/lumped.py``): masses [kg], stiffnesses [N/m], dampings [N s/m] of the three
+    stages."""
+
+    def __init__(self, variant: str, n_p: int):
+        base = Run.WIDTH
+        if variant == "multibody":
+            self.inv_mass, self.weight = base, base + n_p
+            (self.bs, self.kr, self.cphi, self.phi40, self.drive_k,
+             self.drive_c) = range(base + 2 * n_p, base + 2 * n_p + 6)
+            self.width = base + 2 * n_p + 6
+        else:
+            self.mass, self.stiffness, self.damping = base, base + 3, base + 6
+            self.width = base + 9
+
+
 def run_vector(model) -> np.ndarray:
     """[s0 [m], t_run [s], raise_time [s], 1 if the run starts with the raise else 0,
-    element length [m]] in the slots of :class:`Run`."""
+    element length [m]] in the slots of :class:`Run`, then the body constants in those of
+    :class:`BodySlots`."""
     tl = model.timeline
-    out = np.zeros(Run.WIDTH)
+    b = model.body
+    slots = BodySlots(model.variant, model.n_coords)
+    out = np.zeros(slots.width)
     out[Run.S0], out[Run.T_RUN], out[Run.RAISE_TIME] = model.s0, tl.t_run, tl.raise_time
     out[Run.RAISING] = 1.0 if tl.start == "raise" else 0.0
     out[Run.ELEMENT_LENGTH] = model.line.element_length
+    if model.variant == "multibody":
+        pp, n_p = b.params, model.n_coords
+        # 1/m in double precision, as the kernel's constants were (bitwise the same products)
+        out[slots.inv_mass:slots.inv_mass + n_p] = [1.0 / float(m) for m in b.mass]
+        out[slots.weight:slots.weight + n_p] = [float(w) for w in b.weight]
+        out[[slots.bs, slots.kr, slots.cphi, slots.phi40, slots.drive_k, slots.drive_c]] = (
+            pp.strip_thickness, pp.pitch_stiffness, pp.pitch_damping, pp.pitch_reference,
+            pp.drive_stiffness, pp.drive_damping)
+    else:
+        out[slots.mass:slots.mass + 3] = b.mass
+        out[slots.stiffness:slots.stiffness + 3] = b.stiffness
+        out[slots.damping:slots.damping + 3] = b.damping
     return out
 
 

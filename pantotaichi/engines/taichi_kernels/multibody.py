@@ -13,7 +13,7 @@ reduced matrix and its factor as ``a[i][j]`` (j ≤ i).
 import taichi as ti
 
 from ...model import multibody as mbm
-from .layout import MultibodyDesign as D
+from .layout import BodySlots, MultibodyDesign as D
 
 NB, NC = mbm.N_BODY_COORDS, mbm.N_CONSTRAINTS
 
@@ -87,21 +87,23 @@ def make_cholesky_solve(n: int, kt):
 def make_generalised_force(c: dict, kt, uplift):
     """``force(g, t, q, v, F, fr, des, run)``: Q_p with gravity, drive (uplift moment T0(t)),
     spring boxes, balance spring, contact forces F and friction moments μF (SPEC §2.1)."""
-    bs, kr, cphi, phi40 = c["bs"], c["kr"], c["cphi"], c["phi40"]
-    drive_k, drive_c, real = c["kt"], c["ct"], kt.real
-    weight_rows = [[float(x)] * kt.W for x in c["weight"]]
+    B, real, lane, n_p, W = BodySlots("multibody", kt.n_p), kt.real, kt.lane, kt.n_p, kt.W
     Y4, PHI4, YS1, YS2, PHI1, PHI3 = mbm.Y4, mbm.PHI4, mbm.YS1, mbm.YS2, mbm.PHI1, mbm.PHI3
 
     @ti.func
     def force(g, t, q, v, F, fr, des: ti.template(), run: ti.template()):
         l0, lk, kb, cb, f0 = des[g, D.L0], des[g, D.LK], des[g, D.KB], des[g, D.CB], des[g, D.F0S]
+        bs, kr, cphi, phi40 = run[B.bs], run[B.kr], run[B.cphi], run[B.phi40]
+        drive_k, drive_c = run[B.drive_k], run[B.drive_c]
         c4, s4 = ti.cos(q[PHI4, :]), ti.sin(q[PHI4, :])
         fn1 = (f0 + kb * (q[Y4, :] - l0 * s4 + lk + bs - q[YS1, :])
                + cb * (v[Y4, :] - l0 * c4 * v[PHI4, :] - v[YS1, :]))
         fn2 = (f0 + kb * (q[Y4, :] + l0 * s4 + lk + bs - q[YS2, :])
                + cb * (v[Y4, :] + l0 * c4 * v[PHI4, :] - v[YS2, :]))
         m_r = kr * (q[PHI4, :] - phi40) + cphi * v[PHI4, :]
-        Q = ti.Matrix(weight_rows, real)
+        Q = ti.Matrix.zero(real, n_p, W)
+        for j in ti.static(range(n_p)):
+            Q[j, :] = lane(run[B.weight + j])
         Q[PHI1, :] += (uplift(t, des, g, D.T0, D.T0_TOUCH, run) - drive_k * (q[PHI1, :] - des[g, D.PHI1_REF])
                        - drive_c * v[PHI1, :])
         Q[PHI3, :] += m_r
@@ -153,25 +155,25 @@ def make_constraints(c: dict, kt):
 
 
 def make_reduced_system(c: dict, kt):
-    """``reduced(jac, phi, gam, v, Q)`` → lower triangle of Φ_q M⁻¹ Φ_qᵀ and
+    """``reduced(jac, phi, gam, v, Q, run)`` → lower triangle of Φ_q M⁻¹ Φ_qᵀ and
     Φ_q M⁻¹ Q − γ with Baumgarte's γ = γ0 − 2α Φ̇ − β² Φ, over the non-zeros of Φ_q."""
     row_cols, _col_rows, common = sparsity(c)
-    inv_mass, alpha, beta, lane = [1.0 / m for m in c["mass"]], c["baum_alpha"], c["baum_beta"], kt.lane
+    B, alpha, beta, lane = BodySlots("multibody", kt.n_p), c["baum_alpha"], c["baum_beta"], kt.lane
 
     @ti.func
-    def reduced(jac, phi, gam, v, Q):
+    def reduced(jac, phi, gam, v, Q, run: ti.template()):
         a_mat = [[lane(0.0) for _r2 in ti.static(range(r + 1))] for r in ti.static(range(NC))]
         rhs = [lane(0.0) for _r in ti.static(range(NC))]
         for r in ti.static(range(NC)):
             phidot = lane(0.0)
             for j in ti.static(row_cols[r]):
                 phidot += jac[r][j] * v[j, :]
-                rhs[r] += jac[r][j] * Q[j, :] * inv_mass[j]
+                rhs[r] += jac[r][j] * Q[j, :] * run[B.inv_mass + j]
             rhs[r] -= gam[r] - 2 * alpha * phidot - beta * beta * phi[r]
             for r2 in ti.static(range(r + 1)):      # (a ti.func here would copy jac per entry)
                 sm = lane(0.0)
                 for j in ti.static(common[r][r2]):
-                    sm += jac[r][j] * jac[r2][j] * inv_mass[j]
+                    sm += jac[r][j] * jac[r2][j] * run[B.inv_mass + j]
                 a_mat[r][r2] = sm
         return a_mat, rhs
 
@@ -185,22 +187,22 @@ def make_multibody(c: dict, kt, uplift):
     reduced = make_reduced_system(c, kt)
     solve = make_cholesky_solve(NC, kt)
     _row_cols, col_rows, _common = sparsity(c)
-    inv_mass, real, n_p, W = [1.0 / m for m in c["mass"]], kt.real, kt.n_p, kt.W
+    B, real, n_p, W = BodySlots("multibody", kt.n_p), kt.real, kt.n_p, kt.W
 
     @ti.func
     def acc(g, t, q, v, F, fr, des: ti.template(), run: ti.template()):
         Q = force(g, t, q, v, F, fr, des, run)
         phi, jac, gam = constraints(q, v)
-        a_mat, rhs = reduced(jac, phi, gam, v, Q)
+        a_mat, rhs = reduced(jac, phi, gam, v, Q, run)
         lam = solve(a_mat, rhs)
         out = ti.Matrix.zero(real, n_p, W)
         for j in ti.static(range(NB)):         # q̈ = M⁻¹ (Q − Φ_qᵀ λ) on the bodies
             sm = Q[j, :]
             for r in ti.static(col_rows[j]):
                 sm -= jac[r][j] * lam[r]
-            out[j, :] = sm * inv_mass[j]
+            out[j, :] = sm * run[B.inv_mass + j]
         for j in ti.static((mbm.YS1, mbm.YS2)):  # the strips carry no joint
-            out[j, :] = Q[j, :] * inv_mass[j]
+            out[j, :] = Q[j, :] * run[B.inv_mass + j]
         return out
 
     return acc

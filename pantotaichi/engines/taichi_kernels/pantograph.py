@@ -4,7 +4,7 @@
 import taichi as ti
 
 from ...model import lumped
-from .layout import LumpedDesign as D, Run
+from .layout import BodySlots, LumpedDesign as D, Run
 from .multibody import make_multibody
 
 
@@ -22,12 +22,15 @@ def uplift(t, des: ti.template(), g, full: ti.template(), touch: ti.template(), 
 
 def make_lumped(c: dict, kt):
     """``acc(g, t, q, v, F, fr, des, run)``: q̈ of the three-mass chain (``lumped.accelerations``)."""
-    m, k, damp, real, n_p, W = c["lmass"], c["lstiff"], c["ldamp"], kt.real, kt.n_p, kt.W
+    B, real, n_p, W = BodySlots("lumped", kt.n_p), kt.real, kt.n_p, kt.W
     y1, y2, y3 = lumped.HEAD, lumped.UPPER_FRAME, lumped.LOWER_FRAME
 
     @ti.func
     def acc(g, t, q, v, F, fr, des: ti.template(), run: ti.template()):
         up = uplift(t, des, g, D.F_UP, D.F_TOUCH, run)
+        m = ti.Vector([run[B.mass + i] for i in ti.static(range(3))])
+        k = ti.Vector([run[B.stiffness + i] for i in ti.static(range(3))])
+        damp = ti.Vector([run[B.damping + i] for i in ti.static(range(3))])
         s1 = k[0] * (q[y1, :] - q[y2, :] - des[g, D.E1]) + damp[0] * (v[y1, :] - v[y2, :])
         s2 = k[1] * (q[y2, :] - q[y3, :] - des[g, D.E2]) + damp[1] * (v[y2, :] - v[y3, :])
         s3 = k[2] * (q[y3, :] - des[g, D.E3]) + damp[2] * v[y3, :]
