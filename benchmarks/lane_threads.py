@@ -2,7 +2,8 @@
 
 Each thread count runs in its own process (``TI_CPU_MAX_NUM_THREADS``); in each, the scalar
 and the lanes layout alternate ``--repeat`` times on the bench model (N instances, 120 km/h
-adverse, dt 0.1 ms, 0.5 s of running), medians of the wall and process-CPU rates. The CPU
+adverse, dt 0.1 ms, 0.5 s of running; ``bench.layout_rates``, as ``pantotaichi bench``
+measures them), medians of the wall and process-CPU rates. The CPU
 rate on 1 thread against the one on all threads says how much a core loses when its
 neighbours run the same code (docs/benchmarks.md).
 
@@ -17,23 +18,14 @@ import subprocess
 import sys
 
 PROBE = """
-import json, statistics, sys
-from pantotaichi.bench import _model
+import json, sys
+from pantotaichi.bench import _model, layout_rates
 from pantotaichi.config import EngineConfig
-from pantotaichi.engines import simulate
 from pantotaichi.engines.taichi_engine import cpu_threads
 n, repeat = int(sys.argv[1]), int(sys.argv[2])
-model = _model(n, 0.5)
-out = {}
-for layout in ("scalar", "lanes"):
-    simulate(model, "taichi", EngineConfig(dt=1e-4, snapshot_every=0, layout=layout))   # compile
-runs = {"scalar": [], "lanes": []}
-for _ in range(repeat):
-    for layout in runs:
-        m = simulate(model, "taichi", EngineConfig(dt=1e-4, snapshot_every=0, layout=layout))[0].meta
-        runs[layout].append((n * 0.5 / m["wall_s"], n * 0.5 / m["cpu_s"]))
-for layout, r in runs.items():
-    out[layout] = {"wall": statistics.median(x for x, _ in r), "cpu": statistics.median(c for _, c in r)}
+r = layout_rates(_model(n, 0.5), EngineConfig(dt=1e-4, snapshot_every=0), repeat)
+out = {layout: {"wall": r[f"{layout}_instance_seconds_per_second"],
+                "cpu": r[f"{layout}_cpu_instance_seconds_per_second"]} for layout in ("scalar", "lanes")}
 out["threads"] = cpu_threads()
 print(json.dumps(out))
 """

@@ -212,10 +212,10 @@ def main() -> None:
     targets = load_targets(TARGETS)
     stages = (("scan", "inner", "final", "seeds64", "band1", "prior", "check") if args.stage == "all"
               else (args.stage,))
+    simple = {"scan": stage_scan, "inner": stage_inner, "final": stage_final, "seeds64": stage_seeds64,
+              "band1": stage_band1, "prior": stage_prior}
     for st in stages:
         t0 = time.perf_counter()
-        simple = {"scan": stage_scan, "inner": stage_inner, "final": stage_final, "seeds64": stage_seeds64,
-                  "band1": stage_band1, "prior": stage_prior}
         if st in simple:
             simple[st](targets, root)
         elif st == "check":

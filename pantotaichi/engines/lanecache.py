@@ -14,22 +14,21 @@ different result: both layouts give bitwise the same numbers (docs/scheme.md, fa
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 from pathlib import Path
 
 _COMPILED: set = set()
-_SOURCE_DIGEST: list = []
 
 
+@functools.lru_cache(maxsize=None)
 def _source_digest() -> str:
-    if not _SOURCE_DIGEST:
-        h = hashlib.sha256()
-        root = Path(__file__).parent / "taichi_kernels"
-        for f in sorted(root.glob("*.py")):
-            h.update(f.name.encode() + b"\0" + f.read_bytes())
-        _SOURCE_DIGEST.append(h.hexdigest()[:16])
-    return _SOURCE_DIGEST[0]
+    """Digest of the kernel package's source files (read once per process)."""
+    h = hashlib.sha256()
+    for f in sorted((Path(__file__).parent / "taichi_kernels").glob("*.py")):
+        h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:16]
 
 
 def kernel_key(consts: dict, lanes: int) -> str:

@@ -139,16 +139,22 @@ def layout_lanes(config: EngineConfig, n_instances: int, arch: str, work: float 
                       work, compiled)
 
 
+def _support_groups(model):
+    """The distinct support factors and each instance's group index into them (the one
+    numbering of the beam factors and of the lane slots)."""
+    return np.unique(model.support_factor, return_inverse=True)
+
+
 def _beam_arrays(model, dt):
     """Banded K and the Cholesky factor of S = M + h/2 C + h²/4 K per support-factor group."""
     line = model.line
-    factors, group = np.unique(model.support_factor, return_inverse=True)
+    factors, _group = _support_groups(model)
     kband = np.stack([line.stiffness_band(f) for f in factors])
     sfac = np.stack([cholesky_banded(line.mass_band + dt / 2 * line.damping_band(f)
                                      + dt**2 / 4 * line.stiffness_band(f), lower=True) for f in factors])
     mfac = cholesky_banded(line.mass_band, lower=True)[None]
     sfac[:, 0], mfac[:, 0] = 1.0 / sfac[:, 0], 1.0 / mfac[:, 0]   # kernels multiply by 1/L_jj
-    return kband, sfac, line.mass_band[None], mfac, group.astype(np.int32)
+    return kband, sfac, line.mass_band[None], mfac
 
 
 def _ndarray(ti, arr, real):
@@ -175,7 +181,7 @@ def _advance_arrays(ti, model, dt, real, state, n_rec, n_snap, slots: LaneSlots)
     ``state`` = (q_p, q̇_p, q_c, q̇_c) (per instance), room for ``n_rec`` output rows and
     ``n_snap`` snapshots per slot, instances in the lanes of ``slots``."""
     n_slots, nnode = len(slots.slots), model.line.n_dof // 2
-    kband, sfac, mband, mfac, _group = _beam_arrays(model, dt)
+    kband, sfac, mband, mfac = _beam_arrays(model, dt)
     arrays = dict(zip(("qp", "vp", "qc", "vc"), state))
     arrays.update(qc0=model.qc0, w=np.zeros_like(model.qc0), x=np.zeros_like(model.qc0), des=design_matrix(model))
     arrays = {name: _lane_ndarray(ti, slots.to_lanes(a), real) for name, a in arrays.items()}
@@ -188,8 +194,8 @@ def _advance_arrays(ti, model, dt, real, state, n_rec, n_snap, slots: LaneSlots)
 
 
 def _slots(model, lanes: int, order=None) -> LaneSlots:
-    """The instances' lane slots, grouped by support factor as :func:`_beam_arrays` numbers them."""
-    return LaneSlots(np.unique(model.support_factor, return_inverse=True)[1], lanes, order)
+    """The instances' lane slots, grouped by support factor (:func:`_support_groups`)."""
+    return LaneSlots(_support_groups(model)[1], lanes, order)
 
 
 def _stride(consts: dict, n_groups: int) -> int:
