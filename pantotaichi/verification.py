@@ -22,6 +22,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .model import beam, dynamics, multibody
+from .model.state import State
 from .config import ReferenceConfig
 
 
@@ -90,10 +91,10 @@ def initial_state(model) -> np.ndarray:
                            np.zeros(model.line.n_dof)])
 
 
-def split_states(model, ys: np.ndarray):
-    """(q_p, q̇_p, q_c, q̇_c) from states ys (n_t, n_state), each with a leading time axis."""
-    a, b = model.n_coords, model.line.n_dof
-    return ys[:, :a], ys[:, a:2 * a], ys[:, 2 * a:2 * a + b], ys[:, 2 * a + b:2 * a + 2 * b]
+def split_states(model, ys: np.ndarray) -> State:
+    """The :class:`State` (q_p, q̇_p, q_c, q̇_c) of states ys (n_t, n_state), each array with a
+    leading time axis."""
+    return State.from_rows(ys, model.n_coords)
 
 
 def balance_linkage_power(model, qp: np.ndarray, vp: np.ndarray) -> np.ndarray:
@@ -121,7 +122,7 @@ def reference_states(model, t_span, *, y0=None, t_eval=None, config: ReferenceCo
     """
     from .engines.reference import _System
 
-    if model.variant != "multibody" and with_work:
+    if with_work and not isinstance(model.body, multibody.MultibodyDef):
         raise ValueError("with_work needs the multibody variant")
     config = config or ReferenceConfig()
     sysm = _System(model.subset([0]))
@@ -157,12 +158,12 @@ def constraint_violation(model, qp: np.ndarray) -> np.ndarray:
     return np.max(np.abs(phi), axis=1)
 
 
-def mechanical_energy(model, qp, vp, qc, vc, t: float) -> dict:
+def mechanical_energy(model, state: State, t: float) -> dict:
     """Energy terms [J] of the conservative coupled system at rest position s (SPEC §2).
 
     Valid when every damping and friction term is zero (cb, cφ, c_T, c_j, Rayleigh, and
     t < t_r so that s_i is fixed and f_i = 0) and T0 is constant (``start="static"`` or
-    after the raise). Rows of the arrays are states (n, ·). Terms:
+    after the raise). Rows of the ``state`` arrays are states (n, ·). Terms:
 
     - kinetic ½ q̇_pᵀ M_p q̇_p (M_p diagonal) + ½ q̇_cᵀ M_c q̇_c;
     - gravity of the bodies and strips Σ m g y (the beam's weight is inside q_c0);
@@ -175,26 +176,27 @@ def mechanical_energy(model, qp, vp, qc, vc, t: float) -> dict:
     ``total`` is their sum. The +M_r reaction on φ3 is not included: its work is
     :func:`balance_linkage_power` integrated in time.
     """
-    if model.variant != "multibody":
+    if not isinstance(model.body, multibody.MultibodyDef):
         raise ValueError("mechanical_energy is written for the multibody variant")
-    mb, d, p = model.body, model.design, model.params.pantograph
+    qp, vp, qc, vc = state
+    mb, p = model.body, model.params.pantograph
     line = model.line
     f = float(model.support_factor[0])
     n = qp.shape[0]
-    design = {k: np.broadcast_to(v[:1], (n,)) for k, v in d.items()}
     sub = model.subset(np.zeros(n, dtype=int))
+    design = sub.design
     kin = 0.5 * np.sum(mb.mass * vp**2, axis=1) + 0.5 * np.sum(vc * beam.band_matvec(line.mass_band, vc), axis=1)
     grav = -qp @ mb.weight
     comp, _, _ = multibody.spring_boxes(mb, design, qp, np.zeros_like(qp))
-    boxes = np.sum(design["F0s"][:, None] * comp + 0.5 * design["kb"][:, None] * comp**2, axis=1)
+    boxes = np.sum(design.F0s[:, None] * comp + 0.5 * design.kb[:, None] * comp**2, axis=1)
     pitch = 0.5 * p.pitch_stiffness * (qp[:, multibody.PHI4] - p.pitch_reference) ** 2
-    c = dynamics.contacts(sub, qp, vp, qc, vc, t)
-    contact = 0.5 * model.params.contact.stiffness * np.sum(np.maximum(c["delta"], 0.0) ** 2, axis=1)
+    c = dynamics.contacts(sub, state, t)
+    contact = 0.5 * model.params.contact.stiffness * np.sum(np.maximum(c.delta, 0.0) ** 2, axis=1)
     dq = qc - model.qc0[:1]
     beam_e = 0.5 * np.sum(dq * beam.band_matvec(line.stiffness_band(f), dq), axis=1)
     phi1 = qp[:, multibody.PHI1]
     uplift = -model.uplift(t)[0] * phi1
-    drive = 0.5 * p.drive_stiffness * (phi1 - design["phi1_ref"]) ** 2
+    drive = 0.5 * p.drive_stiffness * (phi1 - design.phi1_ref) ** 2
     terms = {"kinetic": kin, "gravity": grav, "spring_boxes": boxes, "balance_linkage": pitch,
              "contact": contact, "beam": beam_e, "uplift": uplift, "drive": drive}
     terms["total"] = sum(terms.values())

@@ -10,6 +10,7 @@ import pytest
 from pantotaichi.model import dynamics, multibody as mbm
 from pantotaichi.config import ReferenceConfig
 from pantotaichi.model import InstanceSpec, Timeline, build_model
+from pantotaichi.model.state import State
 from pantotaichi.params import Parameters
 from pantotaichi.verification import (balance_linkage_power, initial_state, mechanical_energy,
                                       reference_states, split_states)
@@ -67,8 +68,7 @@ def test_energy_balance_without_dissipation(drive_stiffness):
     t = np.linspace(0.0, 0.3, 151)
     _, ys, work = reference_states(model, (0.0, 0.3), y0=y0, t_eval=t, config=ReferenceConfig(),
                                    with_work=True)
-    qp, vp, qc, vc = split_states(model, ys)
-    energy = mechanical_energy(model, qp, vp, qc, vc, 0.0)
+    energy = mechanical_energy(model, split_states(model, ys), 0.0)
     balance = energy["total"] - energy["total"][0] - work
     print(f"measured: k_T = {drive_stiffness}, max|E − E0 − W_nc| = {np.max(np.abs(balance)):.1e} J, "
           f"KE0 = {energy['kinetic'][0]:.3f} J, max|W_nc| = {np.max(np.abs(work)):.1e} J")
@@ -89,8 +89,8 @@ def test_generalised_force_is_minus_the_energy_gradient():
     q = model.q_static + 1e-3 * rng.standard_normal(model.q_static.shape)
     z = np.zeros_like(q)
     qc, vc = model.qc_static, np.zeros_like(model.qc_static)
-    c = dynamics.contacts(model, q, z, qc, vc, 0.0)
-    Q = mbm.generalised_force(model.body, model.design, q, z, c["F"], c["fric"], model.uplift(0.0))
+    c = dynamics.contacts(model, State(q, z, qc, vc), 0.0)
+    Q = mbm.generalised_force(model.body, model.design, q, z, c.F, c.fric, model.uplift(0.0))
     Q[0, mbm.PHI3] -= balance_linkage_power(model, q, np.eye(14)[[mbm.PHI3]])[0]   # drop +M_r
     h = 1e-6
     grad = np.empty(14)
@@ -98,8 +98,8 @@ def test_generalised_force_is_minus_the_energy_gradient():
         qp_, qm_ = q.copy(), q.copy()
         qp_[0, j] += h
         qm_[0, j] -= h
-        ep = mechanical_energy(model, qp_, z, qc, vc, 0.0)
-        em = mechanical_energy(model, qm_, z, qc, vc, 0.0)
+        ep = mechanical_energy(model, State(qp_, z, qc, vc), 0.0)
+        em = mechanical_energy(model, State(qm_, z, qc, vc), 0.0)
         grad[j] = ((ep["total"] - ep["kinetic"]) - (em["total"] - em["kinetic"]))[0] / (2 * h)
     print(f"measured: max|Q + ∇V| = {np.max(np.abs(Q[0] + grad)):.1e} (max|Q| = {np.max(np.abs(Q)):.0f})")
     assert np.allclose(Q[0], -grad, rtol=0, atol=1e-5 * np.max(np.abs(Q)))

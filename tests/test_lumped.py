@@ -10,6 +10,7 @@ from pantotaichi.config import EngineConfig
 from pantotaichi.engines import simulate
 from pantotaichi.model import InstanceSpec, Timeline, build_model
 from pantotaichi.model.dynamics import outputs
+from pantotaichi.model.state import State
 from pantotaichi.params import KMH, load
 
 
@@ -32,6 +33,5 @@ def test_start_force_is_not_the_uplift_on_soft_supports():
     # the chain starts with less than the uplift (that gap was the old 112 N mean on this line)
     p = load("span-8.5").params
     model = build_model([InstanceSpec(speed=80 * KMH)], p, "lumped", elements_per_span=2)
-    o = outputs(model, model.q_start, np.zeros_like(model.q_start), model.qc_start, np.zeros_like(model.qc_start),
-                model.timeline.t_start)
+    o = outputs(model, State.at_rest(model.q_start, model.qc_start), model.timeline.t_start)
     assert o["strip_force"][0, 0] < 0.99 * p.lumped.static_uplift

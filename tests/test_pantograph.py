@@ -11,11 +11,12 @@ from pantotaichi.model import beam, dynamics, multibody as mbm
 from pantotaichi.config import EngineConfig, ReferenceConfig
 from pantotaichi.engines import simulate
 from pantotaichi.model import InstanceSpec, Timeline, build_model
+from pantotaichi.model.state import State
 from pantotaichi.params import G, PantographParams
 from pantotaichi.verification import (constraint_violation, initial_state, reference_states,
                                       split_states)
 
-# Newton in equilibrium.py stops at max|residual| < 1e-9 (N, N m; Φ scaled by 1e4).
+# Newton in multibody_pantograph.py stops at max|residual| < 1e-9 (N, N m; Φ scaled by 1e4).
 # Dividing by the smallest diagonal entry of M_p (J4 = 0.15 kg m²) bounds the
 # accelerations left at the solution: 1e-9/0.15 ≈ 7e-9; Baumgarte adds β²|Φ| ≈ 4e-11.
 NEWTON_TOL = 1e-9
@@ -23,14 +24,14 @@ ACC_TOL = 1e-7
 
 
 def _at_rest(model, q, qc, t):
-    z = np.zeros_like(q)
-    c = dynamics.contacts(model, q, z, qc, np.zeros_like(qc), t)
-    acc = dynamics.pantograph_accelerations(model, q, z, c["F"], c["fric"], t)
+    state = State.at_rest(q, qc)
+    c = dynamics.contacts(model, state, t)
+    acc = dynamics.pantograph_accelerations(model, state, c, t)
     # beam: K_c (q_c − q_c0) must carry the contact load N^T F (SPEC §2.2)
     f = float(model.support_factor[0])
     load = dynamics.beam_contact_load(model, c)
     beam_res = beam.band_matvec(model.line.stiffness_band(f), qc - model.qc0) - load
-    return acc, c["F"], beam_res
+    return acc, c.F, beam_res
 
 
 @pytest.mark.parametrize("variant", ["multibody", "lumped"])
@@ -73,8 +74,8 @@ def test_touch_equilibrium_and_raise_ramp():
     acc, force, _ = _at_rest(model, model.q_static, model.qc_static, t=1.5)
     assert np.max(np.abs(acc)) < ACC_TOL and force.sum() == pytest.approx(110.0, abs=1e-8)
     assert [tl.uplift_ramp(t) for t in (0.0, 0.5, 1.0, 2.0)] == pytest.approx([0.0, 0.5, 1.0, 1.0])
-    assert model.uplift(0.0)[0] == pytest.approx(model.design["T0_touch"][0])
-    assert model.design["T0_touch"][0] < model.design["T0"][0]   # less uplift, less moment
+    assert model.uplift(0.0)[0] == pytest.approx(model.design.T0_touch[0])
+    assert model.design.T0_touch[0] < model.design.T0[0]   # less uplift, less moment
 
 
 def test_lk_rule_keeps_the_static_spring_box_force():
@@ -101,8 +102,8 @@ def test_friction_moment_enters_q_phi4_with_the_spec_sign():
     force = np.array([[50.0, 60.0]])
     f = np.array([[0.3 * 50.0, 0.5 * 60.0]])
     args = (model.body, model.design, q, v, force)
-    q0 = mbm.generalised_force(*args, np.zeros_like(f), model.design["T0"])
-    q1 = mbm.generalised_force(*args, f, model.design["T0"])
+    q0 = mbm.generalised_force(*args, np.zeros_like(f), model.design.T0)
+    q1 = mbm.generalised_force(*args, f, model.design.T0)
     lever = q[0, mbm.YS1:mbm.YS2 + 1] - q[0, mbm.Y4]
     assert np.all(lever > 0)
     dq = q1 - q0
@@ -120,10 +121,10 @@ def test_spring_box_moment_sign():
     q = model.q_static.copy()
     v = np.zeros_like(q)
     zero = np.zeros((1, 2))
-    base = mbm.generalised_force(model.body, model.design, q, v, zero, zero, model.design["T0"])
+    base = mbm.generalised_force(model.body, model.design, q, v, zero, zero, model.design.T0)
     q[0, mbm.YS1] -= 1e-3                                   # compress the rear box more
-    pushed = mbm.generalised_force(model.body, model.design, q, v, zero, zero, model.design["T0"])
-    kb, l0 = model.design["kb"][0], model.design["l0"][0]
+    pushed = mbm.generalised_force(model.body, model.design, q, v, zero, zero, model.design.T0)
+    kb, l0 = model.design.kb[0], model.design.l0[0]
     expected = l0 * np.cos(q[0, mbm.PHI4]) * kb * 1e-3
     assert pushed[0, mbm.PHI4] - base[0, mbm.PHI4] == pytest.approx(expected, rel=1e-9)
 
@@ -173,7 +174,7 @@ def test_baumgarte_restores_a_violated_joint_as_critically_damped():
     y0[6] += 1e-4
     t = np.linspace(0.0, 0.15, 16)
     _, ys = reference_states(model, (0.0, 0.15), y0=y0, t_eval=t)
-    qp = split_states(model, ys)[0]
+    qp = split_states(model, ys).q_p
     phi, _, _ = mbm.constraint_terms(model.body, qp, np.zeros_like(qp))
     beta = model.params.pantograph.baumgarte_beta
     expected = phi[:1] * ((1 + beta * t) * np.exp(-beta * t))[:, None]

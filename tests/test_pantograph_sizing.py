@@ -25,10 +25,10 @@ def test_uplift_moment_gives_static_uplift():
     """(b) the solved T0 gives the static total contact force (110 N) at the working height."""
     m = build_model([InstanceSpec(), InstanceSpec(lk=0.1054), InstanceSpec(F0=52.0)])
     from pantotaichi.model import dynamics
-    z = np.zeros_like(m.q_static)
-    c = dynamics.contacts(m, m.q_static, z, m.qc_static, np.zeros_like(m.qc_static), 0.0)
-    np.testing.assert_allclose(c["F"].sum(axis=1), 110.0, rtol=1e-9)
-    assert np.all(m.design["T0"] > 0)
+    from pantotaichi.model.state import State
+    c = dynamics.contacts(m, State.at_rest(m.q_static, m.qc_static), 0.0)
+    np.testing.assert_allclose(c.F.sum(axis=1), 110.0, rtol=1e-9)
+    assert np.all(m.design.T0 > 0)
 
 
 def test_equivalent_masses_close_to_lumped(mb):

@@ -14,6 +14,7 @@ from pantotaichi.engines.numpy_engine import BeamSolver, imex_step
 from pantotaichi.engines.taichi_engine import advance_states
 from pantotaichi.model import InstanceSpec, Timeline, build_model, dynamics
 from pantotaichi.model import lumped, multibody as mbm
+from pantotaichi.model.state import State
 
 V120 = 120 / 3.6
 DT = 1e-4
@@ -38,7 +39,7 @@ def _perturbed_state(model, seed=1):
     vp = 0.01 * rng.standard_normal(qp.shape)
     qc = model.qc_static + 1e-4 * rng.standard_normal(model.qc_static.shape)
     vc = 0.01 * rng.standard_normal(qc.shape)
-    return qp, vp, qc, vc
+    return State(qp, vp, qc, vc)
 
 
 def _numpy_steps(model, state, t, n_steps, dt=DT, force_limit=1e5):
@@ -47,10 +48,10 @@ def _numpy_steps(model, state, t, n_steps, dt=DT, force_limit=1e5):
     solver = BeamSolver(model, dt)
     failed = np.full(model.n_instances, -1)
     for k in range(n_steps):
-        *state, c2 = imex_step(model, solver, *state, t + k * dt, dt)
-        bad = divergence.diverged(*state[:3], c2["F"], force_limit)
+        state, c2 = imex_step(model, solver, state, t + k * dt, dt)
+        bad = divergence.diverged(*state[:3], c2.F, force_limit)
         failed[(failed < 0) & bad] = k
-    return tuple(state), failed
+    return state, failed
 
 
 @pytest.mark.parametrize("variant,start,t", [("multibody", "static", 3.123), ("lumped", "static", 3.123),
@@ -62,8 +63,8 @@ def test_taichi_step_equals_numpy_step(variant, start, t, n_steps):
     the uplift ramp of the raise phase)."""
     model = _model(variant, start)
     state = _perturbed_state(model)
-    c = dynamics.contacts(model, *state, t)
-    assert np.all(c["F"] > 0)          # every contact closed: the contact law is exercised
+    c = dynamics.contacts(model, state, t)
+    assert np.all(c.F > 0)          # every contact closed: the contact law is exercised
     ref, _ = _numpy_steps(model, state, t, n_steps)
     new, dead = advance_states(model, state, t, n_steps, EngineConfig(dt=DT))
     assert np.all(dead == 0)
@@ -111,8 +112,8 @@ def _beyond(model, bound):
     elif bound == "wire":
         qc[1, 2] += 1.5 * divergence.MAX_WIRE_DISPLACEMENT    # node 1, far from the contacts
     else:                                                     # contact force: 0.1 m into the wire
-        qp[1, (mbm.CONTACT_COORDS if model.variant == "multibody" else lumped.CONTACT_COORDS)[0]] += 0.1
-    return qp, vp, qc, vc
+        qp[1, model.pantograph.contact_coords[0]] += 0.1
+    return State(qp, vp, qc, vc)
 
 
 @pytest.mark.parametrize("variant", ["multibody", "lumped"])

@@ -62,4 +62,4 @@ def test_lk_rule_keeps_static_strip_state():
     m = build_model(specs, elements_per_span=2)
     ys = m.q_static[:, -2:]
     np.testing.assert_allclose(ys - ys[1], 0.0, atol=1e-9)      # 1 nm ≪ 82 300 N/m · 1 nm = 1e-4 N
-    assert not np.allclose(m.design["T0"], m.design["T0"][1])
+    assert not np.allclose(m.design.T0, m.design.T0[1])

@@ -8,8 +8,10 @@ from pantotaichi.config import EngineConfig, ReferenceConfig
 from pantotaichi.engines import simulate
 from pantotaichi.engines.stability import UnstableTimeStep
 from pantotaichi.engines.taichi_engine import evaluate_states, init_backend
-from pantotaichi.engines.taichi_kernels.layout import DESIGN, OutputRow
+from pantotaichi.engines.taichi_kernels.layout import OutputRow, design_matrix
 from pantotaichi.model import InstanceSpec, Timeline, build_model
+from pantotaichi.model.pantographs import PANTOGRAPHS
+from pantotaichi.model.state import State
 
 V120 = 120 / 3.6
 SHORT = Timeline(t_end=3.5, window_start=3.1)
@@ -33,24 +35,31 @@ def test_parity_with_numpy_rhs(variant):
     qc = model.qc_static + 1e-3 * rng.standard_normal(model.qc_static.shape)
     vc = 0.05 * rng.standard_normal(qc.shape)
     t = model.timeline.t_run + 0.123       # running: moving contacts and friction on
-    c = dynamics.contacts(model, qp, vp, qc, vc, t)
-    acc = dynamics.pantograph_accelerations(model, qp, vp, c["F"], c["fric"], t)
+    state = State(qp, vp, qc, vc)
+    c = dynamics.contacts(model, state, t)
+    acc = dynamics.pantograph_accelerations(model, state, c, t)
     load = dynamics.beam_contact_load(model, c)
-    acc_t, f_t, load_t = evaluate_states(model, t, (qp, vp, qc, vc), EngineConfig(layout="scalar"))
-    assert np.all(c["F"] > 0)          # every contact closed: the contact law is exercised
+    acc_t, f_t, load_t = evaluate_states(model, t, state, EngineConfig(layout="scalar"))
+    assert np.all(c.F > 0)          # every contact closed: the contact law is exercised
     # round-off: a few ulps of the largest terms (forces ~1e2 N, accelerations ~1e3 m/s²)
-    np.testing.assert_allclose(f_t, c["F"], rtol=1e-11, atol=1e-9)
+    np.testing.assert_allclose(f_t, c.F, rtol=1e-11, atol=1e-9)
     np.testing.assert_allclose(load_t, load, rtol=1e-11, atol=1e-9)
     np.testing.assert_allclose(acc_t, acc, rtol=1e-9, atol=1e-7 * np.max(np.abs(acc)))
 
 
 def test_kernel_layouts():
-    """Design columns are named after the model's design fields in order; an output row holds
-    every channel's columns exactly once."""
-    for variant, cols in DESIGN.items():
-        assert [getattr(cols, f.upper()) for f in cols.FIELDS] == list(range(cols.WIDTH))
+    """Design columns are the speed, then the model's design fields in order, and the design
+    matrix holds each field's values in its column; an output row holds every channel's
+    columns exactly once."""
+    for variant, panto in PANTOGRAPHS.items():
+        cols = panto.design_type.columns()
+        assert [getattr(cols, name) for name in cols.names] == list(range(cols.width))
         m = build_model([InstanceSpec(speed=V120)], variant=variant, elements_per_span=1, timeline=SHORT)
-        assert set(cols.FIELDS) - {"speed"} <= set(m.design)
+        assert cols.names[1:] == m.design.field_names()
+        des = design_matrix(m)
+        assert des.shape == (1, cols.width) and des[0, cols.speed] == m.speed[0]
+        for name in cols.names[1:]:
+            assert des[0, getattr(cols, name)] == getattr(m.design, name)[0], name
     for k in (1, 2):
         row = OutputRow(k)
         used = [np.arange(row.width)[row.columns(ch)].tolist() for ch in ("strip_force", "pitch", "strip_height",

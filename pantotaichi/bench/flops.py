@@ -9,8 +9,8 @@ coordinates. Per stage (two per step):
 | piece | flops |
 |---|---|
 | contact, per contact: position (4), element and local ξ (4), Hermite shapes (13), wire height N·q_e (7), roughness and μ interpolation (2 × 11), gap and penalty law (5), wire and friction (3) | 60 |
-| multibody accelerations: sin/cos (2), spring boxes (2 × 13), balance linkage (4), generalised forces (30), 10 joint sides (8 body sides × 33, 2 ground sides × 4: 272), Φ_q q̇ and the right-hand side on Φ_q's 32 non-zeros (220), A = Φ_q M⁻¹ Φ_qᵀ on its static sparsity (240), 10 × 10 Cholesky with its two triangular solves (585), accelerations (80) | 1460 |
-| lumped accelerations (3 springs, 3 masses) | 25 |
+| pantograph accelerations, ``Pantograph.acc_flops`` (counted in each pantograph's module): multibody (``model/multibody_pantograph.py``: spring boxes, joints, reduced multiplier system, Cholesky) | 1460 |
+| lumped (``model/lumped.py``: 3 springs, 3 masses) | 25 |
 
 Per step: the beam stage — w = c v + h (q − q0) (4 n), (1 − α h/2) M v − K w with two
 band-3 matvecs (28 n), the banded solve of S (14 n), q, v update (3 n) —, the velocity
@@ -25,8 +25,6 @@ with the machine's measured f64 peak (``bench.peak``).
 from __future__ import annotations
 
 CONTACT = 60
-MULTIBODY_ACC = 1460
-LUMPED_ACC = 25
 BEAM_PER_DOF = 65
 BEAM_PER_CONTACT = 36
 PANTOGRAPH_PER_COORD = 10
@@ -35,5 +33,5 @@ PANTOGRAPH_PER_COORD = 10
 def flops_per_instance_step(model) -> int:
     """Flops of one IMEX step of one instance of ``model`` (table in the module docstring)."""
     k, n, n_p = model.n_contacts, model.line.n_dof, model.n_coords
-    acc = MULTIBODY_ACC if model.variant == "multibody" else LUMPED_ACC
+    acc = model.pantograph.acc_flops
     return 2 * (CONTACT * k + acc) + BEAM_PER_DOF * n + BEAM_PER_CONTACT * k + PANTOGRAPH_PER_COORD * n_p

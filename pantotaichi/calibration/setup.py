@@ -6,6 +6,7 @@ from dataclasses import dataclass, field, replace
 from ..config import EngineConfig, ReferenceConfig
 from ..engines import ENGINES
 from ..model import VARIANTS
+from ..model.pantographs import pantograph
 from ..params import EffectiveParams
 from .objective import OBJECTIVES
 from .targets import CalibrationTargets
@@ -84,7 +85,7 @@ class CalibrationSetup:
             raise ValueError("name at least one free parameter (--free NAME=LO:HI[:log])")
         for f in self.free:
             f.check(self.start.params)
-        if self.variant == "lumped":
+        if pantograph(self.variant).n_contacts < 2:
             pitch = sorted({t.statistic for c in self.targets.cases for t in c.targets} & {"eta_phi", "eta_U"})
             if pitch:
                 raise ValueError(f"{', '.join(pitch)} need two strips: use the multibody variant")

@@ -9,8 +9,9 @@ A kernel counts as compiled when this process compiled it, or when a marker for 
 lies in ``pantotaichi-lanes/`` *inside* Taichi's offline-cache folder (so clearing that cache,
 or pointing ``TI_OFFLINE_CACHE_FILE_PATH`` at a fresh folder, forgets the markers with the
 kernels). The key hashes the constants, W, the Taichi version and the source of the kernel
-package, so an edited kernel is a new key. A wrong marker costs one cold compile, never a
-different result: both layouts give bitwise the same numbers (docs/scheme.md, fast math off).
+package and of the model layer (where each pantograph's kernel piece lives,
+``Pantograph.make_acc_piece``), so an edited kernel is a new key. A wrong marker costs one
+cold compile, never a different result: both layouts give bitwise the same numbers (docs/scheme.md, fast math off).
 """
 from __future__ import annotations
 
@@ -22,12 +23,15 @@ from pathlib import Path
 _COMPILED: set = set()
 
 
-@functools.lru_cache(maxsize=None)
+@functools.lru_cache(maxsize=1)
 def _source_digest() -> str:
-    """Digest of the kernel package's source files (read once per process)."""
+    """Digest of the source files of the kernel package and of the model layer, whose
+    pantograph modules hold their kernel pieces (read once per process)."""
     h = hashlib.sha256()
-    for f in sorted((Path(__file__).parent / "taichi_kernels").glob("*.py")):
-        h.update(f.name.encode() + b"\0" + f.read_bytes())
+    package = Path(__file__).parent.parent
+    files = sorted((package / "engines" / "taichi_kernels").glob("*.py")) + sorted((package / "model").glob("*.py"))
+    for f in files:
+        h.update(f"{f.parent.name}/{f.name}".encode() + b"\0" + f.read_bytes())
     return h.hexdigest()[:16]
 
 

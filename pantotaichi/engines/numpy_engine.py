@@ -21,6 +21,7 @@ import numpy as np
 from scipy.linalg import cho_solve_banded, cholesky_banded
 
 from ..model import beam, dynamics
+from ..model.state import Contacts, State
 from ..config import EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
 from .divergence import diverged, reason
@@ -54,23 +55,26 @@ class BeamSolver:
         return cho_solve_banded((self.m_chol, True), load.T).T
 
 
-def imex_step(model, solver, qp, vp, qc, vc, t, dt):
-    """One IMEX Heun/trapezoidal step of every instance (scheme in the module docstring).
+def imex_step(model, solver, state: State, t: float, dt: float) -> tuple[State, Contacts]:
+    """One IMEX Heun/trapezoidal step of every instance from ``state`` at t [s] by dt [s]
+    (scheme in the module docstring).
 
-    Returns the new (q_p, q̇_p, q_c, q̇_c) and the stage-2 contact dict.
+    Returns the new :class:`State` and the stage-2 :class:`Contacts` (at the new beam state
+    and the predicted pantograph state, t + dt).
     """
-    c1 = dynamics.contacts(model, qp, vp, qc, vc, t)
-    a1 = dynamics.pantograph_accelerations(model, qp, vp, c1["F"], c1["fric"], t)
+    qp, vp, qc, vc = state
+    c1 = dynamics.contacts(model, state, t)
+    a1 = dynamics.pantograph_accelerations(model, state, c1, t)
     l1 = dynamics.beam_contact_load(model, c1)
     v2 = solver.stage_velocity(qc, vc, model.qc0, l1, dt)
     qc_new = qc + dt / 2 * (vc + v2)
-    qp2, vp2 = qp + dt * vp, vp + dt * a1
-    c2 = dynamics.contacts(model, qp2, vp2, qc_new, v2, t + dt)
-    a2 = dynamics.pantograph_accelerations(model, qp2, vp2, c2["F"], c2["fric"], t + dt)
+    stage2 = State(qp + dt * vp, vp + dt * a1, qc_new, v2)
+    c2 = dynamics.contacts(model, stage2, t + dt)
+    a2 = dynamics.pantograph_accelerations(model, stage2, c2, t + dt)
     l2 = dynamics.beam_contact_load(model, c2)
-    qp_new, vp_new = qp + dt / 2 * (vp + vp2), vp + dt / 2 * (a1 + a2)
+    qp_new, vp_new = qp + dt / 2 * (vp + stage2.v_p), vp + dt / 2 * (a1 + a2)
     vc_new = v2 + dt / 2 * solver.mass_solve(l2 - l1)
-    return qp_new, vp_new, qc_new, vc_new, c2
+    return State(qp_new, vp_new, qc_new, vc_new), c2
 
 
 def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool = False,
@@ -84,15 +88,14 @@ def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool 
     plan = step_plan(model.timeline, config.dt)
     dt, n = plan.dt, model.n_instances
     solver = BeamSolver(model, dt)
-    qp, vp = model.q_start.copy(), np.zeros_like(model.q_start)
-    qc, vc = model.qc_start.copy(), np.zeros_like(model.qc_start)
+    state = State.at_rest(model.q_start, model.qc_start)
     rec = {}
     snaps = [] if config.snapshot_every > 0 else None
     dead = np.zeros(n, bool)
     reasons = [""] * n
 
     def record(t):
-        o = dynamics.outputs(model, qp, vp, qc, vc, t)
+        o = dynamics.outputs(model, state, t)
         for key in CHANNELS:
             rec.setdefault(key, []).append(o[key])
 
@@ -100,21 +103,23 @@ def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool 
     start = time.perf_counter()
     record(plan.time(0))
     if snaps is not None:
-        snaps.append(qc[:, 0::2].copy())
+        snaps.append(state.q_c[:, 0::2].copy())
     for step in range(plan.n_steps):
         t = plan.time(step)
-        qp, vp, qc, vc, c2 = imex_step(model, solver, qp, vp, qc, vc, t, dt)
-        bad = ~dead & diverged(qp, vp, qc, c2["F"], config.divergence_force)
+        state, c2 = imex_step(model, solver, state, t, dt)
+        bad = ~dead & diverged(state.q_p, state.v_p, state.q_c, c2.F, config.divergence_force)
         for i in np.nonzero(bad)[0]:
             reasons[i] = reason(plan.time(step + 1), dt)
         dead |= bad
         if np.any(dead):    # stopped instances restart from their start state every step: they stay finite
-            qp[dead], vp[dead], qc[dead], vc[dead] = model.q_start[dead], 0.0, model.qc_start[dead], 0.0
+            # (in place: the step's new arrays belong to this loop alone)
+            state.q_p[dead], state.v_p[dead] = model.q_start[dead], 0.0
+            state.q_c[dead], state.v_c[dead] = model.qc_start[dead], 0.0
         if (step + 1) % plan.rec_every == 0:
             record(t + dt)
             sample = (step + 1) // plan.rec_every
             if snaps is not None and sample % config.snapshot_every == 0:
-                snaps.append(qc[:, 0::2].copy())
+                snaps.append(state.q_c[:, 0::2].copy())
         if (step + 1) % config.steps_per_launch == 0 or step + 1 == plan.n_steps:
             emitter.emit(rec, snaps, dead, emitter.t[::max(config.snapshot_every, 1)])
             if progress is not None:

@@ -11,11 +11,13 @@ sensitivity ∂q̈_p/∂F are by forward differences of the same RHS (28 + 2 eva
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..model import beam, dynamics
+from ..model.state import State
 from ..config import ReferenceConfig
 from ..result import Result, diverged_result
 
@@ -36,59 +38,60 @@ class _System:
         self.mk, self.mc = self.minv @ self.k, self.minv @ self.c
         self.nfev = 0
 
-    def split(self, y):
-        a, b = self.np_, self.nd
-        return (y[:a][None], y[a:2 * a][None], y[2 * a:2 * a + b][None], y[2 * a + b:][None])
+    def split(self, y) -> State:
+        """The state (each array (1, ·)) of the vector y = [q_p, q̇_p, q_c, q̇_c]."""
+        return State.from_rows(y[None], self.np_)
 
     def rhs(self, t, y):
         self.nfev += 1
-        qp, vp, qc, vc = self.split(y)
-        c = dynamics.contacts(self.m, qp, vp, qc, vc, t)
-        ap = dynamics.pantograph_accelerations(self.m, qp, vp, c["F"], c["fric"], t)[0]
+        state = self.split(y)
+        c = dynamics.contacts(self.m, state, t)
+        ap = dynamics.pantograph_accelerations(self.m, state, c, t)[0]
         qload = dynamics.beam_contact_load(self.m, c)[0]
-        ac = self.minv @ qload - self.mc @ vc[0] - self.mk @ (qc[0] - self.qc0)
-        return np.concatenate([vp[0], ap, vc[0], ac])
+        ac = self.minv @ qload - self.mc @ state.v_c[0] - self.mk @ (state.q_c[0] - self.qc0)
+        return np.concatenate([state.v_p[0], ap, state.v_c[0], ac])
 
-    def _panto_acc(self, t, qp, vp, qc, vc, force=None):
-        c = dynamics.contacts(self.m, qp, vp, qc, vc, t)
+    def _panto_acc(self, t, state: State, force=None):
+        """q̈_p (n_p,) at ``state`` and the contacts; with ``force`` (1, k) [N] in place of the
+        contact forces (and the friction that follows them), for ∂q̈_p/∂F."""
+        c = dynamics.contacts(self.m, state, t)
         if force is not None:
-            c["F"] = force
-            c["fric"] = c["mu"] * force if t >= self.m.timeline.t_run else 0 * force
-        return dynamics.pantograph_accelerations(self.m, qp, vp, c["F"], c["fric"], t)[0], c
+            c = replace(c, F=force, fric=c.mu * force if t >= self.m.timeline.t_run else 0 * force)
+        return dynamics.pantograph_accelerations(self.m, state, c, t)[0], c
 
     def jac(self, t, y):
         a, b = self.np_, self.nd
         n = 2 * a + 2 * b
-        qp, vp, qc, vc = self.split(y)
+        state = self.split(y)
         j = np.zeros((n, n))
         j[:a, a:2 * a] = np.eye(a)
         j[2 * a:2 * a + b, 2 * a + b:] = np.eye(b)
         j[2 * a + b:, 2 * a:2 * a + b] = -self.mk
         j[2 * a + b:, 2 * a + b:] = -self.mc
-        a0, c = self._panto_acc(t, qp, vp, qc, vc)
+        a0, c = self._panto_acc(t, state)
         for col in range(2 * a):          # pantograph block (contact force follows y_s)
             h = 1e-7 * (1.0 + abs(y[col]))
             yp = y.copy()
             yp[col] += h
-            qp2, vp2, _, _ = self.split(yp)
-            j[a:2 * a, col] = (self._panto_acc(t, qp2, vp2, qc, vc)[0] - a0) / h
-        sl = dynamics.strip_coords(self.m, qp)
+            moved = self.split(yp)
+            j[a:2 * a, col] = (self._panto_acc(t, state._replace(q_p=moved.q_p, v_p=moved.v_p))[0] - a0) / h
+        points = dynamics.contact_coords(self.m)
         kj = self.m.params.contact.stiffness
-        for i in range(c["F"].shape[1]):
-            if c["delta"][0, i] <= 0:
+        for i in range(c.F.shape[1]):
+            if c.delta[0, i] <= 0:
                 continue
-            f = c["F"].copy()
+            f = c.F.copy()
             h = 1e-6 * (1.0 + abs(f[0, i]))
             f[0, i] += h
-            dadf = (self._panto_acc(t, qp, vp, qc, vc, force=f)[0] - a0) / h
+            dadf = (self._panto_acc(t, state, force=f)[0] - a0) / h
             nvec = np.zeros(b)
-            e = int(c["e"][0, i])
-            nvec[2 * e:2 * e + 4] = c["nv"][0, i]
+            e = int(c.e[0, i])
+            nvec[2 * e:2 * e + 4] = c.nv[0, i]
             dfdq = -kj * nvec                       # ∂F_i/∂q_c
             j[a:2 * a, 2 * a:2 * a + b] += np.outer(dadf, dfdq)
             mn = self.minv @ nvec
             j[2 * a + b:, 2 * a:2 * a + b] += np.outer(mn, dfdq)
-            j[2 * a + b:, np.arange(a)[sl][i]] += mn * kj
+            j[2 * a + b:, points[i]] += mn * kj
         return j
 
 
@@ -120,14 +123,11 @@ def _simulate_one(model, config, extended):
 
 
 def _result_from_states(model, t, ys, snapshot_every, meta, extended):
-    a, b = model.n_coords, model.line.n_dof
-    qp, vp = ys[:, :a], ys[:, a:2 * a]
-    qc, vc = ys[:, 2 * a:2 * a + b], ys[:, 2 * a + b:]
-    outs = [dynamics.outputs(model, qp[i:i + 1], vp[i:i + 1], qc[i:i + 1], vc[i:i + 1], ti)
-            for i, ti in enumerate(t)]
+    outs = [dynamics.outputs(model, State.from_rows(ys[i:i + 1], model.n_coords), ti) for i, ti in enumerate(t)]
     cat = {key: np.concatenate([o[key] for o in outs]) for key in outs[0]}
     snap = slice(0, None, max(int(snapshot_every), 1))
     node_x = model.line.node_x
+    qc = State.from_rows(ys, model.n_coords).q_c
     res = Result(t, cat["strip_force"], cat["pitch"], cat["strip_height"], cat["contact_position"],
                  cat["friction"], t[snap], qc[snap, 0::2], node_x, meta=meta)
     res.compute_indices(model.timeline.window_start, model.timeline.sample_rate, extended)

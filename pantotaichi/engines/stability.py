@@ -10,12 +10,45 @@ ensemble — and find the largest h with spectral radius ρ(∂Φ_h/∂y) ≤ 1 
 """
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
+
 import numpy as np
 
+from ..model.state import State
 from ..params import KMH
+from ..params.files import params_hash
 from .numpy_engine import BeamSolver, imex_step
 
-_CACHE: dict = {}
+
+class _BoundedCache:
+    """Least-recently-used memory of at most ``maxsize`` results (the spectral radii and
+    limits below: a few floats each, ~2 s of bisection or ~0.05 s of eigenvalues apiece)."""
+
+    def __init__(self, maxsize: int):
+        self.maxsize, self._data = int(maxsize), OrderedDict()
+
+    def get(self, key, compute):
+        """The value of ``key``, from ``compute()`` the first time (or after it was evicted)."""
+        if key in self._data:
+            self._data.move_to_end(key)
+            return self._data[key]
+        value = compute()
+        self._data[key] = value
+        if len(self._data) > self.maxsize:
+            self._data.popitem(last=False)
+        return value
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def clear(self) -> None:
+        self._data.clear()
+
+
+CACHE_SIZE = 1024
+"""Results remembered per process (a sweep's chunks re-check the same extreme instances)."""
+_CACHE = _BoundedCache(CACHE_SIZE)
 
 
 def amplification_matrix(model, dt: float, instance: int = 0, eps: float = 1e-7) -> np.ndarray:
@@ -28,10 +61,7 @@ def amplification_matrix(model, dt: float, instance: int = 0, eps: float = 1e-7)
     ys = np.concatenate([y0 + np.diag(scale), y0 - np.diag(scale)])
     ens = one.subset(np.zeros(2 * n, dtype=int))
     solver = BeamSolver(ens, dt)
-    qp, vp = ys[:, :n_p], ys[:, n_p:2 * n_p]
-    qc, vc = ys[:, 2 * n_p:2 * n_p + n_d], ys[:, 2 * n_p + n_d:]
-    out = imex_step(ens, solver, qp, vp, qc, vc, one.timeline.t_run, dt)[:4]
-    y1 = np.concatenate(out, axis=1)
+    y1 = imex_step(ens, solver, State.from_rows(ys, n_p), one.timeline.t_run, dt)[0].rows()
     return ((y1[:n] - y1[n:]) / (2 * scale[:, None])).T
 
 
@@ -42,11 +72,12 @@ def spectral_radius(model, dt: float, instance: int = 0) -> float:
 
 def max_stable_dt(model, instance: int = 0, lo: float = 1e-5, hi: float = 2e-2, tol: float = 1e-6) -> float:
     """Largest time step [s] with ρ ≤ 1 + tol for ``instance`` (bisection in log dt, ~3 % precision)."""
-    key = ("limit", lo, hi, tol) + _key(model, instance)
-    if key in _CACHE:
-        return _CACHE[key]
+    return _CACHE.get(("limit", lo, hi, tol, instance_key(model, instance)),
+                      lambda: _bisect_limit(model, instance, lo, hi, tol))
+
+
+def _bisect_limit(model, instance: int, lo: float, hi: float, tol: float) -> float:
     if spectral_radius(model, hi, instance) <= 1 + tol:
-        _CACHE[key] = hi
         return hi
     for _ in range(40):
         mid = np.sqrt(lo * hi)
@@ -56,7 +87,6 @@ def max_stable_dt(model, instance: int = 0, lo: float = 1e-5, hi: float = 2e-2, 
             hi = mid
         if hi / lo < 1.03:
             break
-    _CACHE[key] = lo
     return lo
 
 
@@ -88,12 +118,12 @@ def stability_limit(model, instances=None) -> float:
 
 
 def extreme_instances(model) -> list:
-    """Instances at the ends of what the stability bound depends on most: the spring-box
-    stiffness kb and damping cb, the support factor α_s and the speed (and instance 0)."""
+    """Instances at the ends of what the stability bound depends on most: the pantograph's
+    ``stability_fields`` (multibody: the spring-box stiffness kb and damping cb), the support
+    factor α_s and the speed (and instance 0)."""
     picks = {0}
     arrays = [model.speed, model.support_factor]
-    if model.variant == "multibody":
-        arrays += [model.design["kb"], model.design["cb"]]
+    arrays += [getattr(model.design, name) for name in model.pantograph.stability_fields]
     for a in arrays:
         picks |= {int(np.argmax(a)), int(np.argmin(a))}
     return sorted(picks)
@@ -107,7 +137,7 @@ def check_time_step(model, dt: float, instances=None) -> None:
     if bad:
         limit = stability_limit(model, bad)
         spec = model.specs[bad[0]]
-        detail = f"kb = {spec.kb:g} N/m, " if model.variant == "multibody" else ""
+        detail = model.pantograph.describe(model.design, bad[0])
         raise UnstableTimeStep(f"dt = {dt:g} s is above the stability limit {limit:.3g} s of the scheme "
                                f"(e.g. {detail}speed = {spec.speed / KMH:g} km/h)", dt, limit, nice_dt(limit))
 
@@ -123,14 +153,22 @@ def nice_dt(limit: float) -> float:
     return 1e-3 / 10**7
 
 
-def _key(model, instance: int) -> tuple:
-    """What the linearisation depends on (the instance's design, speed, support factor)."""
-    return (model.params, model.variant, model.line.n_dof, float(model.speed[instance]),
-            tuple(float(v[instance]) for v in model.design.values()), float(model.support_factor[instance]))
+def instance_key(model, instance: int) -> tuple:
+    """What the linearisation of ``instance`` depends on, as a hashable key: the parameter
+    hash (``params.files.params_hash``), the variant, the timeline, the line (spans, elements
+    per span) and a digest of the instance's own arrays (speed, contact offsets, design
+    values, support factor and heights, friction and irregularity samples, q_c0 and the
+    static state). Two instances with the same key have the same step map."""
+    h = hashlib.sha256()
+    arrays = [model.speed, model.offsets, model.support_factor, model.support_heights, model.mu,
+              model.roughness, model.qc0, model.q_static, model.qc_static]
+    for a in arrays:
+        h.update(np.ascontiguousarray(a[instance], dtype=np.float64).tobytes())
+    h.update(np.array(model.design.values_at(instance), dtype=np.float64).tobytes())
+    return (params_hash(model.params), model.variant, repr(model.timeline), float(model.s0),
+            float(model.mu_spacing), model.line.n_dof, model.meta.get("n_spans"), model.meta.get("elements_per_span"),
+            h.hexdigest())
 
 
 def _radius_cached(model, dt: float, instance: int) -> float:
-    key = ("rho", dt) + _key(model, instance)
-    if key not in _CACHE:
-        _CACHE[key] = spectral_radius(model, dt, instance)
-    return _CACHE[key]
+    return _CACHE.get(("rho", dt, instance_key(model, instance)), lambda: spectral_radius(model, dt, instance))

@@ -20,6 +20,7 @@ import numpy as np
 from scipy.linalg import cholesky_banded
 
 from ..model import dynamics
+from ..model.state import State
 from ..config import LAYOUTS, EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
 from . import lanecache
@@ -73,15 +74,7 @@ def _constants(model, config) -> dict:
          "rayleigh_alpha": float(line.params.rayleigh_alpha), "rayleigh_beta": float(line.params.rayleigh_beta),
          "variant": model.variant, "divergence_force": float(config.divergence_force),
          "block_dim": 1 if _STATE["arch"] in (None, "x64", "arm64") else 64}
-    b = model.body
-    if model.variant == "multibody":
-        # the joint geometry and Baumgarte's gains shape the kernel (sparsity of Φ_q); the
-        # masses, loads, kr, c_φ, drive and strip thickness are runtime values in the run
-        # vector (layout.BodySlots), so another pantograph of this geometry needs no compile
-        pp = b.params
-        c.update(joint_a=[int(x) for x in b.joint_a], joint_ua=b.joint_ua.tolist(),
-                 joint_b=[int(x) for x in b.joint_b], joint_ub=b.joint_ub.tolist(),
-                 baum_alpha=pp.baumgarte_alpha, baum_beta=pp.baumgarte_beta)
+    c.update(model.pantograph.kernel_constants(model.body))   # e.g. the multibody joint geometry
     return c
 
 
@@ -321,8 +314,8 @@ def _launch_steps(config, plan, snap_every) -> int:
 
 def _initial_samples(model, snap_every):
     """Sample 0 from the start state (same function as the other engines)."""
-    q, qc = model.q_start, model.qc_start
-    o = dynamics.outputs(model, q, np.zeros_like(q), qc, np.zeros_like(qc), model.timeline.t_start)
+    qc = model.qc_start
+    o = dynamics.outputs(model, State.at_rest(model.q_start, qc), model.timeline.t_start)
     rec = {k: [o[k]] for k in CHANNELS}
     snaps = [qc[:, 0::2].copy()] if snap_every > 0 else None
     return rec, snaps

@@ -10,10 +10,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import equilibrium, line as line_mod, lumped, multibody, scenario
+from . import equilibrium, line as line_mod, scenario
 from ..params import Parameters, check_params
-from .spec import VARIANTS, Timeline
-
+from .pantograph import DesignRecord, Pantograph, PantographBody
+from .pantographs import pantograph
+from .spec import Timeline
 
 
 @dataclass(frozen=True)
@@ -21,15 +22,15 @@ class Model:
     """Constant arrays of an ensemble of N instances (shapes in brackets)."""
 
     params: Parameters
-    variant: str
+    variant: str                 # the pantograph's name (``pantographs.PANTOGRAPHS``)
     timeline: Timeline
     specs: tuple                 # resolved InstanceSpec, (N,)
     line: line_mod.LineMesh      # shared mesh and matrices
-    body: object                 # MultibodyDef or LumpedDef
+    body: PantographBody         # the pantograph's constant data (MultibodyDef | LumpedDef)
     s0: float                    # initial contact reference position [m]
     speed: np.ndarray            # (N,) [m/s]
     offsets: np.ndarray          # (N, k) contact offsets from the reference [m]
-    design: dict                 # per-instance arrays (N,): l0 lk kb cb F0s T0 T0_touch | e1 e2 e3 F_up F_touch
+    design: DesignRecord         # per-instance design values (N,): the pantograph's design_type
     mu: np.ndarray               # (N, n_mu) friction samples
     mu_spacing: float            # [m] spacing of the mu and roughness samples
     roughness: np.ndarray        # (N, n_mu) contact-wire irregularity r(s) [m]
@@ -54,20 +55,21 @@ class Model:
     def n_coords(self) -> int:
         return self.q_start.shape[1]
 
+    @property
+    def pantograph(self) -> Pantograph:
+        """The pantograph object of ``variant`` (coordinates, accelerations, kernel pieces)."""
+        return pantograph(self.variant)
+
     def uplift(self, t: float) -> np.ndarray:
         """Uplift moment T0(t) [N m] (multibody) or force F_up(t) [N] (lumped), (N,)."""
-        w = self.timeline.uplift_ramp(t)
-        d = self.design
-        if self.variant == "multibody":
-            return d["T0_touch"] + w * (d["T0"] - d["T0_touch"])
-        return d["F_touch"] + w * (d["F_up"] - d["F_touch"])
+        return self.pantograph.uplift(self.design, self.timeline.uplift_ramp(t))
 
     def subset(self, idx) -> "Model":
         """The model of the instances ``idx`` (same mesh)."""
         idx = np.atleast_1d(np.asarray(idx))
-        per = {k: v[idx] for k, v in self.design.items()}
         return replace(self, specs=tuple(self.specs[i] for i in idx), speed=self.speed[idx],
-                       offsets=self.offsets[idx], design=per, mu=self.mu[idx], roughness=self.roughness[idx],
+                       offsets=self.offsets[idx], design=self.design.subset(idx), mu=self.mu[idx],
+                       roughness=self.roughness[idx],
                        support_factor=self.support_factor[idx], support_heights=self.support_heights[idx],
                        qc0=self.qc0[idx], q_start=self.q_start[idx], qc_start=self.qc_start[idx],
                        q_static=self.q_static[idx], qc_static=self.qc_static[idx])
@@ -76,10 +78,11 @@ class Model:
 def line_spans(params: Parameters, timeline: Timeline, variant: str, max_speed: float, max_l0: float) -> int:
     """Spans of line an ensemble needs (SPEC §2.2 layout): ``lead_spans`` before the start
     position s0, the travel of the fastest instance (at least ``min_line_speed``) over the
-    run, the largest strip half-spacing (0 for the lumped variant's one contact), and
-    ``trail_spans`` beyond the last contact."""
+    run, the contacts' largest distance from the reference point at strip half-spacing
+    ``max_l0`` (``Pantograph.contact_reach``: l0, or 0 for the lumped variant's one contact),
+    and ``trail_spans`` beyond the last contact."""
     travel = max(max_speed, params.line.min_line_speed) * (timeline.t_end - timeline.t_run)
-    return line_mod.n_spans_for(params.line, travel, max_l0 if variant == "multibody" else 0.0)
+    return line_mod.n_spans_for(params.line, travel, pantograph(variant).contact_reach(max_l0))
 
 
 def build_model(specs, params: Parameters | None = None, variant: str = "multibody",
@@ -94,8 +97,7 @@ def build_model(specs, params: Parameters | None = None, variant: str = "multibo
     check_params(params)
     timeline = timeline or Timeline()
     timeline.validate()
-    if variant not in VARIANTS:
-        raise ValueError(f"unknown pantograph variant {variant!r}; choose from {VARIANTS}")
+    panto = pantograph(variant)
     if elements_per_span < 1:
         raise ValueError("elements_per_span must be ≥ 1")
     specs = tuple(s.resolved(params) for s in specs)
@@ -118,19 +120,17 @@ def build_model(specs, params: Parameters | None = None, variant: str = "multibo
     rough = np.array([scenario.wire_profile(mesh.length, params.friction.sample_spacing, params.line, s.height_seed)
                       for s in specs])
     qc0 = _static_profiles(mesh, factor, heights)
-    if variant == "multibody":
-        body = multibody.build_multibody(params.pantograph)
-        offsets = np.stack([-l0, l0], axis=1)
-    else:
-        body = lumped.build_lumped(params.lumped)
-        offsets = np.zeros((len(specs), 1))
+    body = panto.build_body(params)
+    offsets = panto.contact_offsets(specs)
     r0 = scenario.mu_at(rough, params.friction.sample_spacing, s0 + offsets)
-    st = equilibrium.solve(variant, body, mesh, params, specs, s0, offsets, factor, qc0, timeline, r0)
-    q_start = st["q_touch"] if timeline.start == "raise" else st["q"]
-    qc_start = st["qc_touch"] if timeline.start == "raise" else st["qc"]
-    return Model(params, variant, timeline, specs, mesh, body, s0, speed, offsets, st["design"],
-                 mu, params.friction.sample_spacing, rough, factor, heights, qc0, q_start, qc_start,
-                 st["q"], st["qc"], {"elements_per_span": elements_per_span, "n_spans": n_spans})
+    st = equilibrium.solve(panto, body, params=params, specs=specs, timeline=timeline, mesh=mesh, s0=s0,
+                           offsets=offsets, support_factor=factor, qc0=qc0, roughness0=r0)
+    raising = timeline.start == "raise"
+    return Model(params=params, variant=variant, timeline=timeline, specs=specs, line=mesh, body=body, s0=s0,
+                 speed=speed, offsets=offsets, design=st.design, mu=mu, mu_spacing=params.friction.sample_spacing,
+                 roughness=rough, support_factor=factor, support_heights=heights, qc0=qc0,
+                 q_start=st.q_touch if raising else st.q, qc_start=st.qc_touch if raising else st.qc,
+                 q_static=st.q, qc_static=st.qc, meta={"elements_per_span": elements_per_span, "n_spans": n_spans})
 
 
 def _static_profiles(mesh, factor, heights):

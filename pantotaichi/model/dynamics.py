@@ -1,59 +1,56 @@
 """Coupled right-hand side shared by the reference path and the numpy engine (SPEC §2).
 
-Functions take ensemble arrays with a leading instance axis and a :class:`Model`; the
-reference path calls them with N = 1, the numpy engine with the whole ensemble.
+Functions take a :class:`~.state.State` of ensemble arrays with a leading instance axis and
+a :class:`Model`; the reference path calls them with N = 1, the numpy engine with the whole
+ensemble. The pantograph's part comes from its interface (``model.pantograph``).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from . import contact, lumped, multibody, scenario
+from . import contact, scenario
+from .state import Contacts, State
 
 
-def strip_coords(model, qp: np.ndarray) -> slice:
-    """Slice of q_p holding the contact-point heights (strips or lumped head)."""
-    return multibody.STRIPS if model.variant == "multibody" else lumped.STRIPS
+def contact_coords(model) -> np.ndarray:
+    """Indices in q_p of the contact-point heights (strips or lumped head), (k,)."""
+    return np.asarray(model.pantograph.contact_coords)
 
 
-def contacts(model, qp, vp, qc, vc, t: float) -> dict:
-    """Contact kinematics and forces at time t (SPEC §2.1, §2.3).
-
-    Returns s (N,k) [m], yc, ycd (wire displacement/velocity), e, nv, delta [m], F [N],
-    mu [-] and fric = μF while sliding (t ≥ t_r), else 0 [N].
-    """
+def contacts(model, state: State, t: float) -> Contacts:
+    """Contact kinematics and forces at time t (SPEC §2.1, §2.3): a :class:`Contacts`."""
     tl = model.timeline
     moving = t >= tl.t_run
     s = contact.contact_positions(model.s0, model.speed, model.offsets, t, tl.t_run)
-    yc, ycd, e, nv = contact.wire_at(model.line, qc, vc, s, model.speed, moving)
-    sl = strip_coords(model, qp)
+    yc, ycd, e, nv = contact.wire_at(model.line, state.q_c, state.v_c, s, model.speed, moving)
+    points = contact_coords(model)
     rough = scenario.mu_at(model.roughness, model.mu_spacing, s)
-    delta = qp[:, sl] - (model.line.params.wire_height + yc + rough)
-    ddot = vp[:, sl] - ycd
+    delta = state.q_p[:, points] - (model.line.params.wire_height + yc + rough)
+    ddot = state.v_p[:, points] - ycd
     if moving and model.params.contact.damping > 0:
         ddot = ddot - model.speed[:, None] * scenario.slope_at(model.roughness, model.mu_spacing, s)
     cp = model.params.contact
     force = contact.penalty_force(delta, ddot, cp.stiffness, cp.damping)
     mu = scenario.mu_at(model.mu, model.mu_spacing, s)
     fric = mu * force if moving else np.zeros_like(force)
-    return {"s": s, "yc": yc, "ycd": ycd, "e": e, "nv": nv, "delta": delta, "F": force,
-            "mu": mu, "fric": fric}
+    return Contacts(s=s, yc=yc, ycd=ycd, e=e, nv=nv, delta=delta, F=force, mu=mu, fric=fric)
 
 
-def pantograph_accelerations(model, qp, vp, force, fric, t: float) -> np.ndarray:
-    """q̈_p for given contact and friction forces (N,k) at time t."""
-    if model.variant == "multibody":
-        return multibody.accelerations(model.body, model.design, qp, vp, force, fric, model.uplift(t))[0]
-    return lumped.accelerations(model.body, model.design, qp, vp, force, model.uplift(t))
+def pantograph_accelerations(model, state: State, c: Contacts, t: float) -> np.ndarray:
+    """q̈_p (N, n_p) for the contact forces ``c.F`` and friction forces ``c.fric`` at time t."""
+    return model.pantograph.accelerations(model.body, model.design, state.q_p, state.v_p, c.F, c.fric,
+                                          model.uplift(t))
 
 
-def beam_contact_load(model, c: dict) -> np.ndarray:
+def beam_contact_load(model, c: Contacts) -> np.ndarray:
     """Q_c from the contact forces (N, n_dof)."""
-    return contact.beam_load(model.line.n_dof, c["e"], c["nv"], c["F"])
+    return contact.beam_load(model.line.n_dof, c.e, c.nv, c.F)
 
 
-def outputs(model, qp, vp, qc, vc, t: float) -> dict:
+def outputs(model, state: State, t: float) -> dict:
     """Recorded quantities at one time: strip force, pitch, strip height, s, μ."""
-    c = contacts(model, qp, vp, qc, vc, t)
-    pitch = qp[:, multibody.PHI4] if model.variant == "multibody" else np.zeros(qp.shape[0])
-    return {"strip_force": c["F"], "pitch": pitch, "strip_height": qp[:, strip_coords(model, qp)],
-            "contact_position": c["s"], "friction": c["mu"]}
+    c = contacts(model, state, t)
+    pc = model.pantograph.pitch_coord
+    pitch = np.zeros(state.q_p.shape[0]) if pc is None else state.q_p[:, pc]
+    return {"strip_force": c.F, "pitch": pitch, "strip_height": state.q_p[:, contact_coords(model)],
+            "contact_position": c.s, "friction": c.mu}

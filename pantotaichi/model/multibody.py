@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import G, PantographParams
+from .pantograph import DesignRecord
 
 # coordinates of q_p: body b has (x, y, φ) at 3b, 3b + 1, 3b + 2, then the two strip heights
 X1, Y1, PHI1, X2, Y2, PHI2, X3, Y3, PHI3, X4, Y4, PHI4, YS1, YS2 = range(14)
@@ -55,6 +56,29 @@ class MultibodyDef:
     joint_ua: np.ndarray    # local position of the joint on body a, (5, 2) [m]
     joint_b: np.ndarray     # body index of side b, −1 for ground, (5,)
     joint_ub: np.ndarray    # local position on body b, or ground point, (5, 2) [m]
+
+
+@dataclass(frozen=True)
+class MultibodyDesign(DesignRecord):
+    """Per-instance design values of the multibody pantograph, each shape (N,); the field
+    order is the order of its kernel design columns (after the speed)."""
+
+    l0: np.ndarray
+    """Strip half-spacing l0 [m]."""
+    lk: np.ndarray
+    """Nominal spring-box length lk [m]."""
+    kb: np.ndarray
+    """Spring-box stiffness kb [N/m]."""
+    cb: np.ndarray
+    """Spring-box damping cb [N s/m]."""
+    F0s: np.ndarray
+    """Spring-box preload F0s [N]."""
+    T0: np.ndarray
+    """Uplift moment at full uplift [N m] (solved for the static contact force, SPEC §6)."""
+    T0_touch: np.ndarray
+    """Uplift moment when the raise starts (touch force) [N m]."""
+    phi1_ref: np.ndarray
+    """Relaxed angle of the drive spring [rad] (φ1 of the working equilibrium; NaN while it is solved)."""
 
 
 def build_multibody(p: PantographParams) -> MultibodyDef:
@@ -114,22 +138,22 @@ def constraint_terms(mb: MultibodyDef, q: np.ndarray, v: np.ndarray):
     return phi, jac, gam
 
 
-def spring_boxes(mb: MultibodyDef, design: dict, q: np.ndarray, v: np.ndarray):
+def spring_boxes(mb: MultibodyDef, design: MultibodyDesign, q: np.ndarray, v: np.ndarray):
     """Compression Δ_i, rate Δ̇_i and spring-box force F_Ni (N,2) (SPEC §2.1).
 
     y_b1,2 = y4 ∓ l0 sin φ4;  Δ_i = y_bi + lk + bs − y_si;  F_Ni = F0s + kb Δ_i + cb Δ̇_i.
     """
-    l0 = design["l0"][:, None]
+    l0 = design.l0[:, None]
     sgn = np.array([-1.0, 1.0])
     yb = q[:, Y4, None] + sgn * l0 * np.sin(q[:, PHI4, None])
     vb = v[:, Y4, None] + sgn * l0 * np.cos(q[:, PHI4, None]) * v[:, PHI4, None]
-    comp = yb + design["lk"][:, None] + mb.params.strip_thickness - q[:, YS1:YS2 + 1]
+    comp = yb + design.lk[:, None] + mb.params.strip_thickness - q[:, YS1:YS2 + 1]
     rate = vb - v[:, YS1:YS2 + 1]
-    force = design["F0s"][:, None] + design["kb"][:, None] * comp + design["cb"][:, None] * rate
+    force = design.F0s[:, None] + design.kb[:, None] * comp + design.cb[:, None] * rate
     return comp, rate, force
 
 
-def generalised_force(mb: MultibodyDef, design: dict, q, v, contact_force, friction_force, uplift_moment):
+def generalised_force(mb: MultibodyDef, design: MultibodyDesign, q, v, contact_force, friction_force, uplift_moment):
     """Q_p (N,14) with gravity, T0, spring boxes, contact and friction moments (SPEC §2.1).
 
     ``contact_force`` F_i and ``friction_force`` f_i = μ_i F_i are (N,2), positive as in
@@ -138,12 +162,12 @@ def generalised_force(mb: MultibodyDef, design: dict, q, v, contact_force, frict
     p = mb.params
     _, _, fn = spring_boxes(mb, design, q, v)
     m_r = p.pitch_stiffness * (q[:, PHI4] - p.pitch_reference) + p.pitch_damping * v[:, PHI4]
-    m_n = design["l0"] * np.cos(q[:, PHI4]) * (fn[:, 0] - fn[:, 1])
+    m_n = design.l0 * np.cos(q[:, PHI4]) * (fn[:, 0] - fn[:, 1])
     m_f = friction_force[:, 0] * (q[:, YS1] - q[:, Y4]) + friction_force[:, 1] * (q[:, YS2] - q[:, Y4])
     Q = np.broadcast_to(mb.weight, q.shape).copy()
     # drive characteristic about its relaxed angle (NaN: relaxed at the current angle,
     # used while solving the working equilibrium that defines φ1_ref)
-    ref = np.where(np.isnan(design["phi1_ref"]), q[:, PHI1], design["phi1_ref"])
+    ref = np.where(np.isnan(design.phi1_ref), q[:, PHI1], design.phi1_ref)
     Q[:, PHI1] += uplift_moment - p.drive_stiffness * (q[:, PHI1] - ref) - p.drive_damping * v[:, PHI1]
     Q[:, PHI3] += m_r
     Q[:, Y4] -= fn[:, 0] + fn[:, 1]
@@ -153,7 +177,7 @@ def generalised_force(mb: MultibodyDef, design: dict, q, v, contact_force, frict
     return Q
 
 
-def accelerations(mb: MultibodyDef, design: dict, q, v, contact_force, friction_force, uplift_moment):
+def accelerations(mb: MultibodyDef, design: MultibodyDesign, q, v, contact_force, friction_force, uplift_moment):
     """q̈_p (N,14) and λ (N,10) from the reduced multiplier system (SPEC §2.1).
 
     (Φ_q M⁻¹ Φ_qᵀ) λ = Φ_q M⁻¹ Q − γ,  γ = γ0 − 2αΦ̇ − β²Φ,  q̈ = M⁻¹ (Q − Φ_qᵀ λ).

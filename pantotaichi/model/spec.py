@@ -14,7 +14,6 @@ import numpy as np
 from . import scenario
 from ..params import KMH, Parameters, Range, field_info
 
-VARIANTS = ("multibody", "lumped")
 DESIGN_FIELDS = {"l0": "half_spacing", "lk": "spring_box_length", "kb": "spring_box_stiffness",
                  "cb": "spring_box_damping", "F0": "spring_box_preload"}
 """Per-instance design name (paper symbol) → field of :class:`~pantotaichi.params.PantographParams`."""

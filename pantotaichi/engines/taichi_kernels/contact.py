@@ -9,7 +9,7 @@ gathers; the pantograph state ``q``, ``v`` ((n_p, W) matrices) comes in as value
 
 import taichi as ti
 
-from .layout import DESIGN, Run
+from .layout import Run
 
 
 def make_interp(spacing: float, ops):
@@ -56,20 +56,11 @@ def make_wire_dot(ops):
     return wire_dot
 
 
-def make_strip_offset(c: dict):
-    """``offset(i, des, g)``: contact i's position relative to the reference point [m]
-    (multibody: ∓l0 for the rear / front strip; lumped: its one contact at 0)."""
-    if c["variant"] == "multibody":
-        l0 = DESIGN["multibody"].L0
-
-        @ti.func
-        def offset(i: ti.template(), des: ti.template(), g):
-            return (2 * i - 1) * des[g, l0]
-    else:
-        @ti.func
-        def offset(i: ti.template(), des: ti.template(), g):
-            return 0.0
-    return offset
+def make_strip_offset(kt):
+    """``offset(i, des, g)``: contact i's position relative to the reference point [m], the
+    pantograph's piece (``Pantograph.make_offset_piece``; multibody: ∓l0 for the rear / front
+    strip; lumped: its one contact at 0)."""
+    return kt.pantograph.make_offset_piece(kt)
 
 
 def make_one_contact(c: dict, kt, ops):
@@ -116,15 +107,15 @@ def make_contact(c: dict, kt, ops):
     """``contact(g, t, q, v, des, qc, vc, mu, rough, run)`` → F, friction μF (0 before t_r),
     elements (i32), shape functions (rows 4i..4i+3 for contact i), μ, positions s and wire
     heights of the k contacts of every lane of group g ((k, W) or (4k, W) matrices)."""
-    cols = DESIGN[c["variant"]]
+    cols = kt.design_columns
     k, real, W, coords = kt.k, kt.real, kt.W, kt.contact_coords
-    offset = make_strip_offset(c)
+    offset = make_strip_offset(kt)
     one_contact = make_one_contact(c, kt, ops)
 
     @ti.func
     def contact(g, t, q, v, des: ti.template(), qc: ti.template(), vc: ti.template(), mu: ti.template(),
                 rough: ti.template(), run: ti.template()):
-        speed = des[g, cols.SPEED]
+        speed = des[g, cols.speed]
         le = run[Run.ELEMENT_LENGTH]
         moving = t >= run[Run.T_RUN]
         travel = speed * ti.max(t - run[Run.T_RUN], 0.0)

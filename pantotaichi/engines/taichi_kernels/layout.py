@@ -1,10 +1,11 @@
 """Layouts of the arrays the Taichi kernels share with their driver (``taichi_engine.py``).
 
-The one home of: the columns of the per-instance design matrix (one set per pantograph
-variant), the slots of the run-protocol vector, the columns of an output row (one
-recorded sample of one instance), and which instance runs in which lane of which lane
-group (:class:`LaneSlots`). Plain Python ints and numpy, so the kernels take the columns as
-compile-time constants; no Taichi import here.
+The one home of: the per-instance design matrix (its columns come from the pantograph's
+design record, ``model/pantograph.DesignColumns``), the slots of the run-protocol vector
+(then the pantograph's body constants, ``Pantograph.body_slots``), the columns of an output
+row (one recorded sample of one instance), and which instance runs in which lane of which
+lane group (:class:`LaneSlots`). Plain Python ints and numpy, so the kernels take the
+columns as compile-time constants; no Taichi import here.
 """
 from __future__ import annotations
 
@@ -13,38 +14,15 @@ import numpy as np
 from ..common import CHANNELS
 
 
-class MultibodyDesign:
-    """Columns of the multibody design matrix (N, WIDTH): speed [m/s] and ``model.design``."""
-
-    FIELDS = ("speed", "l0", "lk", "kb", "cb", "F0s", "T0", "T0_touch", "phi1_ref")
-    SPEED, L0, LK, KB, CB, F0S, T0, T0_TOUCH, PHI1_REF = range(len(FIELDS))
-    WIDTH = len(FIELDS)
-
-
-class LumpedDesign:
-    """Columns of the lumped design matrix: speed, natural lengths e1–e3 [m], uplift forces
-    F_up (full) and F_touch (start of the raise) [N]."""
-
-    FIELDS = ("speed", "e1", "e2", "e3", "F_up", "F_touch")
-    SPEED, E1, E2, E3, F_UP, F_TOUCH = range(len(FIELDS))
-    WIDTH = len(FIELDS)
-
-
-DESIGN = {"multibody": MultibodyDesign, "lumped": LumpedDesign}
-
-
 def design_matrix(model) -> np.ndarray:
-    """Per-instance kernel inputs (N, WIDTH) in the columns of ``DESIGN[model.variant]``."""
-    cols = DESIGN[model.variant]
-    out = np.zeros((model.n_instances, cols.WIDTH))
-    for j, name in enumerate(cols.FIELDS):
-        out[:, j] = model.speed if name == "speed" else model.design[name]
-    return out
+    """Per-instance kernel inputs (N, width) in the columns of the pantograph's design record
+    (``model.pantograph.design_type.columns()``: speed, then the record's fields)."""
+    return model.design.matrix(model.speed)
 
 
 class Run:
     """Slots of the run vector (shared by the ensemble): the run protocol in the first
-    ``WIDTH`` slots, then the pantograph's body constants (:class:`BodySlots`) — runtime
+    ``WIDTH`` slots, then the pantograph's body constants (:func:`body_slots`) — runtime
     values, not compile-time constants, so another pantograph (masses, kr, drive, lumped
     chain) reuses a compiled kernel."""
 
@@ -52,51 +30,22 @@ class Run:
     WIDTH = 5
 
 
-class BodySlots:
-    """Slots of the body constants in the run vector, after the :class:`Run` slots.
-
-    multibody (``model.body``, SPEC §2.1): ``inv_mass + j`` 1/M_jj [1/kg or 1/(kg m²)] and
-    ``weight + j`` the gravity load Q_g,j [N or N m] for each of the n_p coordinates, then the
-    strip thickness b_s [m], balance-linkage kr [N m/rad], pitch damping c_φ [N m s/rad],
-    reference pitch φ40 [rad], drive stiffness [N m/rad] and damping [N m s/rad].
-    lumped (``model/lumped.py``): masses [kg], stiffnesses [N/m], dampings [N s/m] of the three
-    stages."""
-
-    def __init__(self, variant: str, n_p: int):
-        base = Run.WIDTH
-        if variant == "multibody":
-            self.inv_mass, self.weight = base, base + n_p
-            (self.bs, self.kr, self.cphi, self.phi40, self.drive_k,
-             self.drive_c) = range(base + 2 * n_p, base + 2 * n_p + 6)
-            self.width = base + 2 * n_p + 6
-        else:
-            self.mass, self.stiffness, self.damping = base, base + 3, base + 6
-            self.width = base + 9
+def body_slots(pantograph):
+    """The slots of ``pantograph``'s body constants in the run vector, after the :class:`Run`
+    slots (``Pantograph.body_slots``; ``.width`` is the run vector's length)."""
+    return pantograph.body_slots(Run.WIDTH)
 
 
 def run_vector(model) -> np.ndarray:
     """[s0 [m], t_run [s], raise_time [s], 1 if the run starts with the raise else 0,
-    element length [m]] in the slots of :class:`Run`, then the body constants in those of
-    :class:`BodySlots`."""
+    element length [m]] in the slots of :class:`Run`, then the pantograph's body constants
+    in those of :func:`body_slots`."""
     tl = model.timeline
-    b = model.body
-    slots = BodySlots(model.variant, model.n_coords)
-    out = np.zeros(slots.width)
+    out = np.zeros(body_slots(model.pantograph).width)
     out[Run.S0], out[Run.T_RUN], out[Run.RAISE_TIME] = model.s0, tl.t_run, tl.raise_time
     out[Run.RAISING] = 1.0 if tl.start == "raise" else 0.0
     out[Run.ELEMENT_LENGTH] = model.line.element_length
-    if model.variant == "multibody":
-        pp, n_p = b.params, model.n_coords
-        # 1/m in double precision, as the kernel's constants were (bitwise the same products)
-        out[slots.inv_mass:slots.inv_mass + n_p] = [1.0 / float(m) for m in b.mass]
-        out[slots.weight:slots.weight + n_p] = [float(w) for w in b.weight]
-        out[[slots.bs, slots.kr, slots.cphi, slots.phi40, slots.drive_k, slots.drive_c]] = (
-            pp.strip_thickness, pp.pitch_stiffness, pp.pitch_damping, pp.pitch_reference,
-            pp.drive_stiffness, pp.drive_damping)
-    else:
-        out[slots.mass:slots.mass + 3] = b.mass
-        out[slots.stiffness:slots.stiffness + 3] = b.stiffness
-        out[slots.damping:slots.damping + 3] = b.damping
+    out[Run.WIDTH:] = model.pantograph.body_constants(model.body)
     return out
 
 

@@ -1,11 +1,10 @@
-"""Kernel pieces of the pantograph accelerations q̈_p: the uplift protocol, the lumped chain
-(SPEC §6; twin of ``model/lumped.py``) and the choice of variant (multibody: ``multibody.py``)."""
+"""Kernel pieces of the pantograph accelerations q̈_p: the uplift protocol and the
+pantograph's own piece, from its interface (``Pantograph.make_acc_piece``: the multibody
+``model/multibody_kernel.py``, the lumped chain in ``model/lumped.py``)."""
 
 import taichi as ti
 
-from ...model import lumped
-from .layout import BodySlots, LumpedDesign as D, Run
-from .multibody import make_multibody
+from .layout import Run
 
 
 @ti.func
@@ -20,32 +19,7 @@ def uplift(t, des: ti.template(), g, full: ti.template(), touch: ti.template(), 
     return des[g, touch] + w * (des[g, full] - des[g, touch])
 
 
-def make_lumped(c: dict, kt):
-    """``acc(g, t, q, v, F, fr, des, run)``: q̈ of the three-mass chain (``lumped.accelerations``)."""
-    B, real, n_p, W = BodySlots("lumped", kt.n_p), kt.real, kt.n_p, kt.W
-    y1, y2, y3 = lumped.HEAD, lumped.UPPER_FRAME, lumped.LOWER_FRAME
-
-    @ti.func
-    def acc(g, t, q, v, F, fr, des: ti.template(), run: ti.template()):
-        up = uplift(t, des, g, D.F_UP, D.F_TOUCH, run)
-        m = ti.Vector([run[B.mass + i] for i in ti.static(range(3))])
-        k = ti.Vector([run[B.stiffness + i] for i in ti.static(range(3))])
-        damp = ti.Vector([run[B.damping + i] for i in ti.static(range(3))])
-        s1 = k[0] * (q[y1, :] - q[y2, :] - des[g, D.E1]) + damp[0] * (v[y1, :] - v[y2, :])
-        s2 = k[1] * (q[y2, :] - q[y3, :] - des[g, D.E2]) + damp[1] * (v[y2, :] - v[y3, :])
-        s3 = k[2] * (q[y3, :] - des[g, D.E3]) + damp[2] * v[y3, :]
-        out = ti.Matrix.zero(real, n_p, W)
-        out[y1, :] = (-F[0, :] - s1) / m[0]
-        out[y2, :] = (s1 - s2) / m[1]
-        out[y3, :] = (s2 - s3 + up) / m[2]
-        return out
-
-    return acc
-
-
 def make_pantograph(c: dict, kt):
-    """``acc(g, t, q, v, F, fr, des, run)``: q̈_p ((n_p, W)) of the variant for contact forces F
-    and friction forces fr ((k, W)), design matrix ``des``, run vector ``run``."""
-    if c["variant"] == "multibody":
-        return make_multibody(c, kt, uplift)
-    return make_lumped(c, kt)
+    """``acc(g, t, q, v, F, fr, des, run)``: q̈_p ((n_p, W)) of the pantograph ``kt.pantograph``
+    for contact forces F and friction forces fr ((k, W)), design matrix ``des``, run vector ``run``."""
+    return kt.pantograph.make_acc_piece(c, kt, uplift)

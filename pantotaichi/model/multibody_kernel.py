@@ -1,10 +1,16 @@
-"""Kernel pieces of the multibody pantograph (SPEC §2.1); twin of ``model/multibody.py``.
+"""Taichi kernel pieces of the multibody pantograph (SPEC §2.1); twin of ``model/multibody.py``.
+
+Imported only by the factories of ``model/multibody_pantograph.py`` (so the model layer
+does not import Taichi until a kernel is built); the kernels compose them through the
+pantograph interface (``engines/taichi_kernels/pantograph.py``).
 
 q̈_p from the reduced multiplier system (Φ_q M⁻¹ Φ_qᵀ) λ = Φ_q M⁻¹ Q − γ,
 γ = γ0 − 2α Φ̇ − β² Φ, q̈ = M⁻¹ (Q − Φ_qᵀ λ), assembled over the statically non-zero
 entries of Φ_q only and solved by an unrolled Cholesky factorisation. Coordinates,
 bodies and joints by the names of ``model/multibody.py``; the state and forces come in
-as values ((rows, W) lane matrices, ``lanes.py``), the design as ``des[g, column]``. The
+as values ((rows, W) lane matrices, ``engines/taichi_kernels/lanes.py``), the design as
+``des[g, column]`` (columns ``kt.design_columns``), the body constants as ``run[slot]``
+(slots ``kt.body_slots``). The
 small dense objects are Python containers of lanes, unrolled at compile time: Φ_q as
 ``jac[r][j]`` over its static non-zeros only, Φ and γ as lists, the lower triangle of the
 reduced matrix and its factor as ``a[i][j]`` (j ≤ i).
@@ -12,8 +18,7 @@ reduced matrix and its factor as ``a[i][j]`` (j ≤ i).
 
 import taichi as ti
 
-from ...model import multibody as mbm
-from .layout import BodySlots, MultibodyDesign as D
+from . import multibody as mbm
 
 NB, NC = mbm.N_BODY_COORDS, mbm.N_CONSTRAINTS
 
@@ -87,12 +92,12 @@ def make_cholesky_solve(n: int, kt):
 def make_generalised_force(c: dict, kt, uplift):
     """``force(g, t, q, v, F, fr, des, run)``: Q_p with gravity, drive (uplift moment T0(t)),
     spring boxes, balance spring, contact forces F and friction moments μF (SPEC §2.1)."""
-    B, real, lane, n_p, W = BodySlots("multibody", kt.n_p), kt.real, kt.lane, kt.n_p, kt.W
+    B, D, real, lane, n_p, W = kt.body_slots, kt.design_columns, kt.real, kt.lane, kt.n_p, kt.W
     Y4, PHI4, YS1, YS2, PHI1, PHI3 = mbm.Y4, mbm.PHI4, mbm.YS1, mbm.YS2, mbm.PHI1, mbm.PHI3
 
     @ti.func
     def force(g, t, q, v, F, fr, des: ti.template(), run: ti.template()):
-        l0, lk, kb, cb, f0 = des[g, D.L0], des[g, D.LK], des[g, D.KB], des[g, D.CB], des[g, D.F0S]
+        l0, lk, kb, cb, f0 = des[g, D.l0], des[g, D.lk], des[g, D.kb], des[g, D.cb], des[g, D.F0s]
         bs, kr, cphi, phi40 = run[B.bs], run[B.kr], run[B.cphi], run[B.phi40]
         drive_k, drive_c = run[B.drive_k], run[B.drive_c]
         c4, s4 = ti.cos(q[PHI4, :]), ti.sin(q[PHI4, :])
@@ -104,7 +109,7 @@ def make_generalised_force(c: dict, kt, uplift):
         Q = ti.Matrix.zero(real, n_p, W)
         for j in ti.static(range(n_p)):
             Q[j, :] = lane(run[B.weight + j])
-        Q[PHI1, :] += (uplift(t, des, g, D.T0, D.T0_TOUCH, run) - drive_k * (q[PHI1, :] - des[g, D.PHI1_REF])
+        Q[PHI1, :] += (uplift(t, des, g, D.T0, D.T0_touch, run) - drive_k * (q[PHI1, :] - des[g, D.phi1_ref])
                        - drive_c * v[PHI1, :])
         Q[PHI3, :] += m_r
         Q[Y4, :] -= fn1 + fn2
@@ -158,7 +163,7 @@ def make_reduced_system(c: dict, kt):
     """``reduced(jac, phi, gam, v, Q, run)`` → lower triangle of Φ_q M⁻¹ Φ_qᵀ and
     Φ_q M⁻¹ Q − γ with Baumgarte's γ = γ0 − 2α Φ̇ − β² Φ, over the non-zeros of Φ_q."""
     row_cols, _col_rows, common = sparsity(c)
-    B, alpha, beta, lane = BodySlots("multibody", kt.n_p), c["baum_alpha"], c["baum_beta"], kt.lane
+    B, alpha, beta, lane = kt.body_slots, c["baum_alpha"], c["baum_beta"], kt.lane
 
     @ti.func
     def reduced(jac, phi, gam, v, Q, run: ti.template()):
@@ -187,7 +192,7 @@ def make_multibody(c: dict, kt, uplift):
     reduced = make_reduced_system(c, kt)
     solve = make_cholesky_solve(NC, kt)
     _row_cols, col_rows, _common = sparsity(c)
-    B, real, n_p, W = BodySlots("multibody", kt.n_p), kt.real, kt.n_p, kt.W
+    B, real, n_p, W = kt.body_slots, kt.real, kt.n_p, kt.W
 
     @ti.func
     def acc(g, t, q, v, F, fr, des: ti.template(), run: ti.template()):
@@ -206,3 +211,15 @@ def make_multibody(c: dict, kt, uplift):
         return out
 
     return acc
+
+
+def make_strip_offset(kt):
+    """``offset(i, des, g)``: contact i's position relative to the reference point, ∓l0 for
+    the rear / front strip [m] (as ``Multibody.contact_offsets``)."""
+    l0 = kt.design_columns.l0
+
+    @ti.func
+    def offset(i: ti.template(), des: ti.template(), g):
+        return (2 * i - 1) * des[g, l0]
+
+    return offset
