@@ -106,7 +106,7 @@ def merge_models(models: list):
                 raise RuntimeError(f"internal: Model.{f.name} is not per instance; cannot batch")
             kw[f.name] = np.concatenate([getattr(m, f.name) for m in models])
         elif f.name == "design":
-            kw[f.name] = {k: np.concatenate([m.design[k] for m in models]) for k in v}
+            kw[f.name] = type(v).concatenate([m.design for m in models])
         elif f.name == "specs":
             kw[f.name] = tuple(s for m in models for s in m.specs)
     return replace(ref, **kw, meta=dict(ref.meta, merged_models=len(models)))

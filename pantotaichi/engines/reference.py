@@ -75,7 +75,7 @@ class _System:
             yp[col] += h
             moved = self.split(yp)
             j[a:2 * a, col] = (self._panto_acc(t, state._replace(q_p=moved.q_p, v_p=moved.v_p))[0] - a0) / h
-        points = dynamics.contact_coords(self.m)
+        points = self.m.pantograph.contact_coords
         kj = self.m.params.contact.stiffness
         for i in range(c.F.shape[1]):
             if c.delta[0, i] <= 0:

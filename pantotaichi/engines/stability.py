@@ -7,6 +7,10 @@ map y_{n+1} = Φ_h(y_n) of :func:`~pantotaichi.engines.numpy_engine.imex_step` a
 static equilibrium (contacts closed, running, friction on) by central differences — one
 perturbed copy of the instance per state component, all advanced together as one numpy
 ensemble — and find the largest h with spectral radius ρ(∂Φ_h/∂y) ≤ 1 + tol by bisection.
+
+Radii and limits are remembered in a bounded least-recently-used cache (:data:`CACHE_SIZE`)
+keyed by :func:`instance_key` — the parameter hash and a digest of everything the
+instance's step map depends on — so a result never depends on what was checked before.
 """
 from __future__ import annotations
 

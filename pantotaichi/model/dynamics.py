@@ -12,18 +12,13 @@ from . import contact, scenario
 from .state import Contacts, State
 
 
-def contact_coords(model) -> np.ndarray:
-    """Indices in q_p of the contact-point heights (strips or lumped head), (k,)."""
-    return np.asarray(model.pantograph.contact_coords)
-
-
 def contacts(model, state: State, t: float) -> Contacts:
     """Contact kinematics and forces at time t (SPEC §2.1, §2.3): a :class:`Contacts`."""
     tl = model.timeline
     moving = t >= tl.t_run
     s = contact.contact_positions(model.s0, model.speed, model.offsets, t, tl.t_run)
     yc, ycd, e, nv = contact.wire_at(model.line, state.q_c, state.v_c, s, model.speed, moving)
-    points = contact_coords(model)
+    points = model.pantograph.contact_index      # the strips' (or the lumped head's) heights
     rough = scenario.mu_at(model.roughness, model.mu_spacing, s)
     delta = state.q_p[:, points] - (model.line.params.wire_height + yc + rough)
     ddot = state.v_p[:, points] - ycd
@@ -52,5 +47,5 @@ def outputs(model, state: State, t: float) -> dict:
     c = contacts(model, state, t)
     pc = model.pantograph.pitch_coord
     pitch = np.zeros(state.q_p.shape[0]) if pc is None else state.q_p[:, pc]
-    return {"strip_force": c.F, "pitch": pitch, "strip_height": state.q_p[:, contact_coords(model)],
+    return {"strip_force": c.F, "pitch": pitch, "strip_height": state.q_p[:, model.pantograph.contact_index],
             "contact_position": c.s, "friction": c.mu}

@@ -6,9 +6,10 @@ panhead frame (4), then the heights of the rear (1) and front (2) strip contact 
 Heights are measured from the ground pivot A of the lower arm.
 
 This file is the numpy twin of the Taichi kernel functions in
-``pantotaichi/engines/taichi_kernels/multibody.py``; ``tests/test_taichi_engine.py::test_parity_with_numpy_rhs``
+``pantotaichi/model/multibody_kernel.py``; ``tests/test_taichi_engine.py::test_parity_with_numpy_rhs``
 checks that both give the same accelerations at random states. The coordinate, body and
-joint names below are the one home of the layout of q_p and λ (the kernels use them too).
+joint names below are the one home of the layout of q_p and λ (the kernels use them too);
+``model/multibody_pantograph.py`` puts the pantograph behind the common interface.
 """
 from __future__ import annotations
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, fields
+from functools import cached_property
 from typing import Any, Protocol
 
 import numpy as np
@@ -159,6 +160,15 @@ class Pantograph(ABC):
     @property
     def n_contacts(self) -> int:
         return len(self.contact_coords)
+
+    @cached_property
+    def contact_index(self):
+        """``q[:, contact_index]`` are the contact-point coordinates (N, k): a slice (a view)
+        when they are consecutive, else an index array."""
+        c = tuple(self.contact_coords)
+        if c == tuple(range(c[0], c[0] + len(c))):
+            return slice(c[0], c[0] + len(c))
+        return np.asarray(c)
 
     def uplift(self, design: DesignRecord, ramp) -> np.ndarray:
         """Uplift (T0 [N m] or F_up [N]) at share ``ramp`` of the raise: touch + ramp (full − touch), (N,)."""
