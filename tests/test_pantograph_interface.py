@@ -103,7 +103,8 @@ def test_a_model_takes_its_shapes_from_its_pantograph(name):
 
 
 def test_unknown_variant_is_one_line_naming_the_choices():
-    with pytest.raises(ValueError, match=r"^unknown pantograph variant 'tripod'; choose from \('multibody', 'lumped'\)$"):
+    one_line = r"^unknown pantograph variant 'tripod'; choose from \('multibody', 'lumped'\)$"
+    with pytest.raises(ValueError, match=one_line):
         pantograph("tripod")
     with pytest.raises(ValueError, match="choose from"):
         build_model([InstanceSpec()], variant="tripod")

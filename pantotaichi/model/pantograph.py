@@ -195,7 +195,8 @@ class Pantograph(ABC):
     def accelerations(self, body: PantographBody, design: DesignRecord, q: np.ndarray, v: np.ndarray,
                       force: np.ndarray, friction: np.ndarray, uplift: np.ndarray) -> np.ndarray:
         """q̈_p (N, n_p) for coordinates q, velocities v (N, n_p), contact forces F and
-        friction forces μF (N, k) [N] and uplift (N,) (``uplift``)."""
+        friction forces μF (N, k) [N] and the uplift (N,) [N m or N] of :meth:`uplift`
+        (a pantograph without friction moments ignores ``friction``)."""
 
     @abstractmethod
     def body_slots(self, base: int):
