@@ -21,7 +21,7 @@ from pantotaichi.engines.autodt import choose_time_step
 from pantotaichi.params import KMH, params_hash
 from pantotaichi.sysinfo import system_info
 
-KEYS = ("eta_phi", "eta_sigma", "eta_U", "max", "min", "mean", "std")
+from pantotaichi.indices import INDEX_KEYS as KEYS
 
 
 def main() -> None:

@@ -21,6 +21,7 @@ import numpy as np
 
 from pantotaichi.config import EngineConfig
 from pantotaichi.engines import simulate
+from pantotaichi.ensemble import EnsembleSetup, run_archived
 from pantotaichi.io import mcap_io
 from pantotaichi.model import InstanceSpec, Timeline, build_model
 from pantotaichi.sysinfo import system_info
@@ -62,8 +63,8 @@ def timed_archived(model, engine, config, path, deflection_every, layout):
     cls.chunk_sink = lambda self, *a, **k: timing(originals["chunk_sink"](self, *a, **k))
     try:
         t0, c0 = time.perf_counter(), time.process_time()
-        mcap_io.simulate_archived(model, path, engine=engine, config=config, deflection_every=deflection_every,
-                                  layout=layout)
+        run_archived(EnsembleSetup.for_model(model, engine, config), model, path, deflection_every=deflection_every,
+                     layout=layout)
         return time.perf_counter() - t0, time.process_time() - c0, spent[0]
     finally:
         for name, func in originals.items():

@@ -21,7 +21,7 @@ import subprocess
 import sys
 import time
 
-KEYS = ("eta_phi", "eta_sigma", "eta_U", "max", "min", "mean", "std")
+from pantotaichi.indices import INDEX_KEYS as KEYS
 
 
 def gpu_memory_mib() -> float:

@@ -13,7 +13,7 @@ import numpy as np
 
 from pantotaichi import EngineConfig, InstanceSpec, Timeline, build_model, simulate
 
-KEYS = ("eta_phi", "eta_sigma", "eta_U", "max", "min", "mean", "std")
+from pantotaichi.indices import INDEX_KEYS as KEYS
 
 
 def main() -> None:

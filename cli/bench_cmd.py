@@ -5,6 +5,8 @@ from typing import List, Optional
 
 import typer
 
+from pantotaichi.config import BACKENDS
+
 from .common import PARAMS, err_console, guarded, load_params, print_json
 
 
@@ -13,7 +15,7 @@ def bench(
     sizes: Optional[List[int]] = typer.Option(None, "--n", help="ensemble sizes (repeat); default 1 8 64 256 1024"),
     dt: float = typer.Option(1e-4, help="time step \\[s]"),
     duration: float = typer.Option(0.5, help="simulated running time per Taichi measurement \\[s]"),
-    backend: str = typer.Option("cpu", help="cpu | gpu | cuda | vulkan | auto"),
+    backend: str = typer.Option("cpu", help=" | ".join(BACKENDS)),
     precision: str = typer.Option("f64", help="f64 | f32"),
     numpy_max_n: int = typer.Option(1024, help="largest N also run with the numpy baseline"),
     reference_window: float = typer.Option(0.2, help="simulated time of the reference-path window \\[s]"),

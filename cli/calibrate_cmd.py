@@ -13,6 +13,8 @@ from typing import List, Optional
 
 import typer
 
+from pantotaichi.config import BACKENDS, DEFAULT_CHUNK_SIZE, PRECISIONS
+
 from .common import err_console, guarded, print_json
 
 
@@ -94,12 +96,12 @@ def calibrate(
     profile_tolerance: float = typer.Option(0.01, help="identified range: J within this of J* (0.01 = 1 %-point)"),
     scan_seed: int = typer.Option(2026, help="seed of the scrambled Sobol sequence"),
     engine: str = typer.Option("taichi", help="taichi | numpy | reference"),
-    backend: str = typer.Option("cpu", help="taichi backend: cpu | gpu | cuda | vulkan | auto"),
-    precision: str = typer.Option("f64", help="f64 | f32 (f32: taichi only)"),
+    backend: str = typer.Option("cpu", help=f"taichi backend: {' | '.join(BACKENDS)}"),
+    precision: str = typer.Option("f64", help=f"{' | '.join(PRECISIONS)} (f32: taichi only)"),
     dt: float = typer.Option(1e-4, help="time step \\[s], must divide 1 ms"),
     elements_per_span: int = typer.Option(4, help="beam elements per span"),
     variant: str = typer.Option("multibody", help="multibody | lumped"),
-    chunk_size: int = typer.Option(2048, help="most instances per launch (bounds memory)"),
+    chunk_size: int = typer.Option(DEFAULT_CHUNK_SIZE, help="most instances per launch (bounds memory)"),
     out: Optional[Path] = typer.Option(None, "--out", help="write calibration.json, calibrated.toml, residuals.csv, "
                                                            "candidates.csv and profile.png into this directory"),
     json_out: bool = typer.Option(False, "--json", help="print the result as JSON on stdout"),
@@ -114,8 +116,8 @@ def calibrate(
         tg, parse_free_list(free or tg.free), load(params), n_seeds=seeds, objective=objective, n_scan=n_scan,
         scan_seed=scan_seed, refine=refine, refine_steps=refine_steps, refine_passes=refine_passes,
         diagonals=diagonals, profile_points=profile_points, profile_tolerance=profile_tolerance, engine=engine,
-        config=None if engine == "reference" else EngineConfig(dt=dt, precision=precision, backend=backend),
-        variant=variant, elements_per_span=elements_per_span, chunk_size=chunk_size)
+        config=EngineConfig(dt=dt, precision=precision, backend=backend, chunk_size=chunk_size),
+        variant=variant, elements_per_span=elements_per_span)
     setup.validate()
     if out is not None:
         check_out_dir(out)

@@ -11,7 +11,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from pantotaichi.inputs import parse_number
+from pantotaichi.config import BACKENDS, PRECISIONS
 from pantotaichi.params import KMH
 
 from .common import PARAMS, err_console, guarded, interrupt_exit_code, load_params, print_json
@@ -74,15 +74,13 @@ def result_json(r) -> dict:
             "indices": r.indices, "meta": {k: v for k, v in r.meta.items() if k != "spec"}}
 
 
-def _simulate(model, engine, config, mcap, logger, progress, deflection_every=1, params_label=None):
-    """Run, archived if ``mcap`` is set; ``logger`` (Rerun) receives every chunk."""
-    from pantotaichi.engines import simulate
-    from pantotaichi.io.mcap_io import simulate_archived
+def _simulate(run, model, mcap, logger, progress, deflection_every=1, params_label=None):
+    """Run through the ensemble runner, archived if ``mcap`` is set; ``logger`` (Rerun) receives every chunk."""
+    from pantotaichi.ensemble import run_archived, run_model
     if mcap is not None:
-        return simulate_archived(model, mcap, engine=engine, config=config, on_chunk=logger,
-                                 engine_progress=progress, deflection_every=deflection_every,
-                                 params_label=params_label)
-    return simulate(model, engine=engine, config=config, progress=progress, on_chunk=logger)
+        return run_archived(run, model, mcap, on_chunk=logger, progress=progress, deflection_every=deflection_every,
+                            params_label=params_label)
+    return run_model(run, model, progress=progress, on_chunk=logger)
 
 
 def _with_progress(func):
@@ -111,8 +109,8 @@ def run(
     dt: str = typer.Option("1e-4", help="time step \\[s] (ensemble engines), or 'auto': the largest step "
                                         "whose estimated index error is below --tolerance (docs/scheme.md)"),
     tolerance: float = typer.Option(1e-3, help="relative index error allowed by --dt auto"),
-    backend: str = typer.Option("cpu", help="taichi backend: cpu | gpu | cuda | vulkan | auto (falls back to cpu)"),
-    precision: str = typer.Option("f64", help="taichi precision: f64 | f32"),
+    backend: str = typer.Option("cpu", help=f"taichi backend: {' | '.join(BACKENDS)} (falls back to cpu)"),
+    precision: str = typer.Option("f64", help=f"taichi precision: {' | '.join(PRECISIONS)}"),
     t_end: float = typer.Option(5.0, help="end of the run \\[s]"),
     window_start: float = typer.Option(3.2, help="start of the statistics window \\[s]"),
     start: Start = typer.Option(Start.static, case_sensitive=False, help="static | raise"),
@@ -127,7 +125,8 @@ def run(
     json_out: bool = typer.Option(False, "--json", help="print a JSON object"),
 ):
     """Simulate one instance (or the product of repeated --speed/--*-seed values)."""
-    from pantotaichi.config import EngineConfig
+    from pantotaichi.config import EngineConfig, parse_dt
+    from pantotaichi.ensemble import EnsembleSetup, prepare
     from pantotaichi.io.paths import check_writable
     from pantotaichi.io.rerun_io import RerunLogger, parse_instances
     from pantotaichi.model import Timeline, build_model
@@ -143,30 +142,25 @@ def run(
     for path in (mcap, rrd):   # fail before any simulation (and before any file is created)
         if path is not None:
             check_writable(path)
-    auto = str(dt).strip().lower() == "auto"
-    step = 1e-4 if auto else parse_number("--dt", dt, "float")
-    config = EngineConfig(dt=step, snapshot_every=snapshot_every, backend=backend, precision=precision)
-    config.validate()
+    config = EngineConfig(dt=parse_dt(dt, "--dt"), tolerance=tolerance, snapshot_every=snapshot_every,
+                          backend=backend, precision=precision)
+    setup = EnsembleSetup(eff.params, variant.value, elements_per_span, timeline, engine.value, config)
     model = build_model(specs, eff.params, variant.value, elements_per_span, timeline)
-    choice = None
-    if auto and engine != Engine.reference:
-        from dataclasses import replace
-        from pantotaichi.engines.autodt import choose_time_step
-        choice = choose_time_step(model, engine.value, config, tolerance)
-        config = replace(config, dt=choice.dt)
+    run = prepare(setup, [model])   # dt auto chosen, the step plan built: once for the run
+    choice = run.dt_choice
+    if choice is not None:
         err_console.print(f"dt auto: {choice.dt:g} s (estimated largest index error {100 * choice.estimated_error:.3g} %, "
-                          f"{choice.worst_index}; tolerance {100 * tolerance:g} %)", markup=False, highlight=False,
+                          f"{choice.worst_index}; tolerance {100 * choice.tolerance:g} %)", markup=False, highlight=False,
                           soft_wrap=True)
     logger = RerunLogger(model, mode, rrd_path=rrd, keys=keys, params=eff) if mode != "none" else None
-    results = _execute(model, engine.value, config, mcap, logger, deflection_every, eff.label)
+    results = _execute(run, model, mcap, logger, deflection_every, eff.label)
     _report(results, logger, mcap, json_out, eff, choice)
 
 
-def _execute(model, engine, config, mcap, logger, deflection_every, params_label=None):
+def _execute(run, model, mcap, logger, deflection_every, params_label=None):
     """Simulate; Ctrl-C keeps what was recorded (exit 130), other errors drop the .rrd."""
     try:
-        results = _with_progress(lambda p: _simulate(model, engine, config, mcap, logger, p, deflection_every,
-                                                     params_label))
+        results = _with_progress(lambda p: _simulate(run, model, mcap, logger, p, deflection_every, params_label))
     except KeyboardInterrupt as exc:
         if logger is not None:
             logger.close()

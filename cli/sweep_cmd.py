@@ -15,6 +15,8 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from pantotaichi.config import BACKENDS, PRECISIONS, SWEEP_CHUNK_SIZE
+
 from .common import PARAMS, err_console, guarded, interrupt_exit_code
 
 
@@ -117,8 +119,8 @@ def sweep(
     param: List[str] = typer.Option([], "--param", metavar="SECTION.FIELD=VALUE",
                                     help="physical parameter override, e.g. line.lead_spans=3"),
     engine: Optional[str] = typer.Option(None, help="taichi | numpy | reference \\[default: taichi]"),
-    backend: Optional[str] = typer.Option(None, help="taichi backend: cpu | gpu | cuda | vulkan | auto"),
-    precision: Optional[str] = typer.Option(None, help="f64 | f32 (f32: taichi only)"),
+    backend: Optional[str] = typer.Option(None, help=f"taichi backend: {' | '.join(BACKENDS)}"),
+    precision: Optional[str] = typer.Option(None, help=f"{' | '.join(PRECISIONS)} (f32: taichi only)"),
     dt: Optional[str] = typer.Option(None, help="time step \\[s], must divide 1 ms, or 'auto' (by accuracy, "
                                                 "--tolerance; docs/scheme.md) \\[default: 1e-4]"),
     tolerance: Optional[float] = typer.Option(None, help="relative index error allowed by --dt auto \\[default: 1e-3]"),
@@ -128,7 +130,7 @@ def sweep(
                                                             "\\[default: min(3.2, (3 + t_end)/2)]"),
     start: Optional[str] = typer.Option(None, help="static | raise \\[default: static]"),
     variant: Optional[str] = typer.Option(None, help="multibody | lumped \\[default: multibody]"),
-    chunk_size: Optional[int] = typer.Option(None, help="instances per chunk (bounds memory) \\[default: 256]"),
+    chunk_size: Optional[int] = typer.Option(None, help=f"instances per chunk (bounds memory) \\[default: {SWEEP_CHUNK_SIZE}]"),
     executor: Optional[str] = typer.Option(None, help="local | dask: run the chunks here or on a Dask cluster "
                                                       "\\[default: local]"),
     scheduler: Optional[str] = typer.Option(None, help="Dask scheduler address (tcp://HOST:8786); "

@@ -23,11 +23,11 @@ from pantotaichi.io.replay import read_archive  # noqa: E402
 def make_sweep(path: Path) -> None:
     """Archive a 4-speed adverse-scenario sweep (60–120 km/h)."""
     from pantotaichi.config import EngineConfig
-    from pantotaichi.io.mcap_io import simulate_archived
+    from pantotaichi.ensemble import EnsembleSetup, run_archived
     from pantotaichi.model import InstanceSpec, Timeline, build_model
     specs = [InstanceSpec(speed=v / 3.6, scenario="adverse") for v in (60.0, 80.0, 100.0, 120.0)]
     model = build_model(specs, timeline=Timeline(t_end=3.3, window_start=3.1))
-    simulate_archived(model, path, engine="numpy", config=EngineConfig(dt=2e-4, snapshot_every=10))
+    run_archived(EnsembleSetup.for_model(model, "numpy", EngineConfig(dt=2e-4, snapshot_every=10)), model, path)
 
 
 def plot(meta: dict, results: list, out: Path) -> None:

@@ -1,17 +1,70 @@
-"""Solver settings: they belong to the solvers, not to the physical model (STYLE)."""
+"""Solver settings: they belong to the solvers, not to the physical model (STYLE).
+
+:class:`EngineConfig` is the one settings type of a run, whichever engine runs it: the
+time step (a number of seconds, or ``"auto"`` with its tolerance), the precision and which
+engine supports it, the Taichi backend and kernel layout, the chunk size of an ensemble,
+and the reference path's own settings (:class:`ReferenceConfig`). Sweeps, studies,
+calibrations and the CLI hold one; none of them copies its fields.
+
+Every field's unit, meaning and valid range (or choices) is its field metadata, the one
+home of those ranges; an :class:`EngineConfig` is checked once, when it is made
+(``dataclasses.replace`` makes a new object, checked again), so a bad setting fails with a
+one-line ``ValueError`` before any model is built.
+"""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 
+from .inputs import check_name
+from .params import Range
+
+ENGINES = ("taichi", "numpy", "reference")
+"""The engines behind ``engines.simulate`` (docs/scheme.md)."""
 BACKENDS = ("cpu", "gpu", "cuda", "vulkan", "auto")
 """Taichi backends; every one but ``cpu`` falls back to the CPU when no device is usable."""
 PRECISIONS = ("f64", "f32")
+PRECISION_ENGINES = {"f64": ENGINES, "f32": ("taichi",)}
+"""Which engines run which precision: the numpy and reference paths compute in f64 only."""
 LAYOUTS = ("auto", "scalar", "lanes")
 """Taichi kernel layouts (docs/scheme.md, "Layout and backends"): ``scalar`` one instance per
 thread, ``lanes`` a lane group of ``EngineConfig.lanes`` instances per thread in SIMD
 lockstep, ``auto`` lanes on a CPU backend when the ensemble fills every thread with full
 lane groups, scalar otherwise and on GPUs. The layout changes the speed, not the results."""
 MAX_LANES = 16
+AUTO_DT = "auto"
+"""``dt = "auto"``: the largest step whose estimated index error is below ``tolerance``
+(:mod:`pantotaichi.engines.autodt`), chosen by ``engines.simulate`` or, for a chunked
+ensemble, once by the ensemble runner (:mod:`pantotaichi.ensemble`)."""
+DEFAULT_CHUNK_SIZE = 2048
+"""Most instances per ``simulate`` call of an ensemble (bounds memory)."""
+SWEEP_CHUNK_SIZE = 256
+"""A sweep's default chunk size: indices-only chunks small enough to stream rows to the
+outputs often and to lose little to an interrupt (``pantotaichi.sweep.plan.SWEEP_ENGINE``)."""
+
+
+def setting(default, unit: str, meaning: str, valid: Range | None = None, *, choices=None, integer: bool = False):
+    """A settings field: default, unit, meaning and its valid range (or its choices)."""
+    return field(default=default, metadata={"unit": unit, "help": meaning, "range": valid,
+                                            "choices": choices, "integer": integer})
+
+
+def check_setting(f, value) -> None:
+    """One-line ``ValueError`` unless ``value`` is valid for settings field ``f`` (its metadata)."""
+    meta = f.metadata
+    if meta.get("choices") is not None:
+        check_name(value, meta["choices"], f.name)
+        return
+    if meta.get("integer"):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not float(value).is_integer():
+            raise ValueError(f"{f.name} must be a whole number, got {value!r}")
+    elif isinstance(value, bool) or not isinstance(value, (int, float)):
+        if meta.get("range") is not None:
+            raise ValueError(f"{f.name} must be a number, got {value!r}")
+        return
+    valid = meta.get("range")
+    if valid is not None and not valid.contains(float(value)):
+        unit = f" {meta['unit']}" if meta.get("unit") not in (None, "", "-") else ""
+        raise ValueError(f"{f.name} must be in {valid.describe()}{unit}, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -26,30 +79,78 @@ class ReferenceConfig:
     snapshot_every: int = 10    # beam snapshot every n output samples
 
 
+_POSITIVE = Range(0.0, None, lo_open=True)
+
+
 @dataclass(frozen=True)
 class EngineConfig:
-    """Semi-implicit ensemble engine settings (docs/scheme.md)."""
+    """The settings of a run (module docstring); checked when made.
 
-    dt: float = 1e-4            # time step [s]
-    precision: str = "f64"      # "f64" | "f32"
-    backend: str = "cpu"        # "cpu" | "gpu" | "cuda" | "vulkan" | "auto"
-    snapshot_every: int = 10    # beam snapshot every n output samples (0: none)
-    keep_histories: bool = True
-    steps_per_launch: int = 1000  # time steps per kernel launch (one progress tick)
-    divergence_force: float = 1e5  # |F| above this [N] flags an instance as diverged (engines/divergence.py)
+    ``dt`` and ``precision`` apply to the ensemble engines (taichi, numpy), ``backend``,
+    ``layout`` and ``lanes`` to the Taichi engine, ``reference`` to the scipy reference path;
+    ``snapshot_every``, ``keep_histories`` and ``chunk_size`` to every engine.
+    """
+
+    dt: float | str = setting(1e-4, "s", "time step, or 'auto' (AUTO_DT)", _POSITIVE)
+    tolerance: float = setting(1e-3, "-", "relative index error allowed by dt = 'auto'",
+                               Range(0.0, 1.0, lo_open=True, hi_open=True))
+    precision: str = setting("f64", "", "floating-point precision (f32: taichi only)", choices=PRECISIONS)
+    backend: str = setting("cpu", "", "Taichi backend", choices=BACKENDS)
+    layout: str = setting("auto", "", "Taichi kernel layout (LAYOUTS)", choices=LAYOUTS)
+    lanes: int = setting(8, "", "instances per thread of the lanes layout (8: f64 and f32 on AVX2/AVX-512)",
+                         Range(1, MAX_LANES), integer=True)
+    chunk_size: int = setting(DEFAULT_CHUNK_SIZE, "", "most instances per simulate call of an ensemble "
+                              "(bounds memory)", Range(1, None), integer=True)
+    snapshot_every: int = setting(10, "", "beam snapshot every n output samples (0: none)", Range(0, None),
+                                  integer=True)
+    keep_histories: bool = True  # False: a result keeps its indices only (memory per chunk)
+    steps_per_launch: int = setting(1000, "", "time steps per kernel launch (one progress tick)", Range(1, None),
+                                    integer=True)
+    divergence_force: float = setting(1e5, "N", "|F| above this flags an instance as diverged "
+                                      "(engines/divergence.py)", _POSITIVE)
     check_stability: bool = True  # refuse a dt above the stability limit before running
-    layout: str = "auto"        # "auto" | "scalar" | "lanes" (Taichi kernel layout, LAYOUTS)
-    lanes: int = 8              # instances per thread of the lanes layout (8: f64 and f32 on AVX2/AVX-512)
+    reference: ReferenceConfig = ReferenceConfig()   # the reference path's scipy settings
+
+    def __post_init__(self):
+        if isinstance(self.dt, str):
+            object.__setattr__(self, "dt", parse_dt(self.dt))
+        self.validate()
 
     def validate(self) -> None:
-        """One-line ``ValueError`` for a bad setting."""
-        if self.precision not in PRECISIONS:
-            raise ValueError(f"precision must be one of {', '.join(PRECISIONS)}, got {self.precision!r}")
-        if self.backend not in BACKENDS:
-            raise ValueError(f"unknown backend {self.backend!r}; choose from {', '.join(BACKENDS)}")
-        if self.layout not in LAYOUTS:
-            raise ValueError(f"layout must be one of {', '.join(LAYOUTS)}, got {self.layout!r}")
-        if not (int(self.lanes) == self.lanes and 1 <= self.lanes <= MAX_LANES):
-            raise ValueError(f"lanes must be an integer in 1..{MAX_LANES}, got {self.lanes!r}")
-        if not (self.dt > 0 and self.dt < float("inf")):
-            raise ValueError(f"dt must be > 0 s, got {self.dt:g}")
+        """One-line ``ValueError`` for a bad setting (run when the object is made)."""
+        for f in fields(self):
+            if f.metadata and not (f.name == "dt" and self.dt == AUTO_DT):
+                check_setting(f, getattr(self, f.name))
+        if not isinstance(self.reference, ReferenceConfig):
+            raise ValueError(f"reference must be a ReferenceConfig, got {type(self.reference).__name__}")
+
+    @property
+    def auto_dt(self) -> bool:
+        """Whether the time step is still to be chosen by accuracy (``dt = "auto"``)."""
+        return self.dt == AUTO_DT
+
+    def check_engine(self, engine: str) -> None:
+        """One-line ``ValueError`` unless ``engine`` is known and runs this precision."""
+        check_name(engine, ENGINES, "engine")
+        if engine not in PRECISION_ENGINES[self.precision]:
+            raise ValueError(f"precision {self.precision} needs the taichi engine; {engine} runs in f64")
+
+    def indices_only(self) -> "EngineConfig":
+        """The same settings keeping only the indices: no histories, no beam snapshots."""
+        from dataclasses import replace
+        return replace(self, keep_histories=False, snapshot_every=0)
+
+    def reference_settings(self) -> ReferenceConfig:
+        """What the reference path runs with: :attr:`reference`, with this run's snapshot interval."""
+        from dataclasses import replace
+        return replace(self.reference, snapshot_every=self.snapshot_every)
+
+
+def parse_dt(text, option: str = "dt") -> float | str:
+    """A time step [s] from user text: a number, or ``"auto"`` (any case, spaces ignored)."""
+    if isinstance(text, str) and text.strip().lower() == AUTO_DT:
+        return AUTO_DT
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        raise ValueError(f"{option}: {text!r} is not a number or 'auto'") from None

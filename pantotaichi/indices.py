@@ -9,6 +9,14 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
+PRIMARY_KEYS = ("eta_phi", "eta_sigma", "eta_U")
+"""The paper's three indices (SPEC §4): η_φ [deg], η_σ [N], η_U [%] (the optimisation's objective)."""
+FORCE_KEYS = ("max", "min", "mean", "std")
+"""Statistics of the total contact force F_Σ over the window [N] (:func:`force_statistics`)."""
+INDEX_KEYS = PRIMARY_KEYS + FORCE_KEYS
+"""The headline indices every result carries (NaN for a diverged instance); the one home of
+this tuple for sweeps, studies, ``--dt auto`` and the benchmarks."""
+
 DEFAULT_THRESHOLDS = np.arange(0.0, 65.0, 5.0)   # poor-contact thresholds [N]
 MAX_LAG = 0.1                                      # cross-correlation lag range ±[s]
 

@@ -44,6 +44,6 @@ def diverged_result(meta: dict, reason: str, k: int, n_nodes: int) -> Result:
     """Placeholder for an instance that was flagged and stopped: NaN indices, no histories."""
     e = np.empty((0,))
     nan = float("nan")
-    ind = {k_: nan for k_ in ("eta_phi", "eta_sigma", "eta_U", "max", "min", "mean", "std")}
+    ind = {k_: nan for k_ in idx.INDEX_KEYS}
     return Result(e, np.empty((0, k)), e, np.empty((0, k)), np.empty((0, k)), np.empty((0, k)),
                   e, np.empty((0, n_nodes)), e, ind, dict(meta, divergence=reason), "diverged")

@@ -12,7 +12,8 @@ from mcap_ros2.decoder import DecoderFactory
 from pantotaichi.config import EngineConfig
 from pantotaichi.engines import simulate
 from pantotaichi.io import mcap_io
-from pantotaichi.io.mcap_io import ArchiveWriter, jsonable, simulate_archived, write_results
+from pantotaichi.ensemble import EnsembleSetup, run_archived
+from pantotaichi.io.mcap_io import ArchiveWriter, jsonable, write_results
 from pantotaichi.io.replay import ArchiveError, finished_instances, read_archive
 from pantotaichi.model import InstanceSpec, Timeline, build_model
 
@@ -180,17 +181,17 @@ class Interrupt:
 def test_interrupted_sweep_keeps_finished_instances_and_resumes(tmp_path):
     model = build_model(SPECS, timeline=Timeline(t_end=3.2, window_start=3.1))
     path = tmp_path / "sweep.mcap"
-    # batch_size 1: instance 0 finishes in 2 chunks, the interrupt hits instance 1's first chunk
+    # chunk_size 1: instance 0 finishes in 2 chunks, the interrupt hits instance 1's first chunk
+    one_per_batch = EnsembleSetup.for_model(model, "numpy", dataclasses.replace(CONFIG, chunk_size=1))
     with pytest.raises(KeyboardInterrupt):
-        simulate_archived(model, path, engine="numpy", config=CONFIG, batch_size=1, on_chunk=Interrupt(3))
+        run_archived(one_per_batch, model, path, on_chunk=Interrupt(3))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["sweep.mcap"]   # no temp file left
     meta, back = read_archive(path, strict=True)                           # a valid, finished MCAP
     assert meta["archive"]["interrupted"] and meta["archive"]["finished"] == [0]
     assert meta["archive"]["unfinished"] == [1]
     assert list(finished_instances(path)) == [0]
     calls = Interrupt(at_call=0)
-    resumed = simulate_archived(model, path, engine="numpy", config=CONFIG, batch_size=1, resume=True,
-                                on_chunk=calls)
+    resumed = run_archived(one_per_batch, model, path, resume=True, on_chunk=calls)
     assert calls.calls == 2                          # only instance 1 was simulated again
     meta, again = read_archive(path, strict=True)
     assert meta["archive"]["finished"] == [0, 1] and not meta["archive"]["interrupted"]
@@ -207,7 +208,7 @@ def test_other_errors_leave_no_file(tmp_path):
         raise RuntimeError("engine failed")
 
     with pytest.raises(RuntimeError):
-        simulate_archived(model, tmp_path / "x.mcap", engine="numpy", config=CONFIG, on_chunk=boom)
+        run_archived(EnsembleSetup.for_model(model, "numpy", CONFIG), model, tmp_path / "x.mcap", on_chunk=boom)
     assert list(tmp_path.iterdir()) == []
     with pytest.raises(TypeError):   # a header value JSON cannot hold
         ArchiveWriter.for_model(tmp_path / "y.mcap", model, "numpy", CONFIG, extra={"sweep": object()})
@@ -219,16 +220,16 @@ def test_unwritable_path_fails_before_simulating(tmp_path, monkeypatch):
     monkeypatch.setattr(engines, "simulate", lambda *a, **k: pytest.fail("simulated anyway"))
     model = build_model(SPECS[:1], timeline=TIMELINE)
     with pytest.raises(OSError, match="does not exist"):
-        simulate_archived(model, tmp_path / "no" / "x.mcap", engine="numpy", config=CONFIG)
+        run_archived(EnsembleSetup.for_model(model, "numpy", CONFIG), model, tmp_path / "no" / "x.mcap")
     with pytest.raises(OSError, match="is a directory"):
-        simulate_archived(model, tmp_path, engine="numpy", config=CONFIG)
+        run_archived(EnsembleSetup.for_model(model, "numpy", CONFIG), model, tmp_path)
 
 
 def test_diverged_instance_replays_as_diverged(tmp_path):
     # a 1 N divergence threshold flags the instance at its first step (static force ≈ 110 N)
     config = EngineConfig(dt=2e-4, snapshot_every=10, steps_per_launch=500, divergence_force=1.0)
     model = build_model(SPECS[:1], timeline=Timeline(t_end=3.1, window_start=3.05))
-    (result,) = simulate_archived(model, tmp_path / "d.mcap", engine="numpy", config=config)
+    (result,) = run_archived(EnsembleSetup.for_model(model, "numpy", config), model, tmp_path / "d.mcap")
     assert result.status == "diverged"
     meta, (back,) = read_archive(tmp_path / "d.mcap", strict=True)
     assert back.status == "diverged" and back.meta["divergence"] == result.meta["divergence"]

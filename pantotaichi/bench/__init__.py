@@ -94,7 +94,6 @@ def run_benchmark(sizes=DEFAULT_SIZES, dt: float = 1e-4, duration: float = 0.5, 
     log = log or (lambda msg: None)
     cfg = EngineConfig(dt=dt, backend=backend, precision=precision, snapshot_every=0, steps_per_launch=5000,
                        lanes=lanes)
-    cfg.validate()
     log("reference path (one instance)" + (f", {reference_duration:g} s window and the full 2 s run"
                                            if reference_full else ""))
     ref = reference_rates(reference_duration, reference_full, params)

@@ -71,7 +71,7 @@ class Evaluator:
         self.order: list = []
         self.cost = {"candidates": 0, "instances": 0, "launches": 0, "wall_s": 0.0, "build_s": 0.0,
                      "simulate_s": 0.0, "compile_s": 0.0}
-        self._ensemble = EnsembleSetup(engine=setup.engine, config=setup.engine_config())
+        self._config = setup.engine_config()
         self.max_speed = max(c.speed for c in self.cases)
         self.max_l0 = _max_l0(setup)
 
@@ -159,8 +159,10 @@ class Evaluator:
             def tick(keys, d, t):
                 self.progress(phase, done + work * d / max(t, 1), total)
         t0 = time.perf_counter()
+        s = self.setup
+        ensemble = EnsembleSetup(model.params, s.variant, s.elements_per_span, model.timeline, s.engine, self._config)
         try:
-            _, _, results = next(iter_ensemble(self._ensemble, [(range(model.n_instances), model)],
+            _, _, results = next(iter_ensemble(ensemble, [(range(model.n_instances), model)],
                                                progress=tick, extended=True))
         except UnstableTimeStep as exc:
             if len(members) > 1:

@@ -133,9 +133,10 @@ def _engine_dict(s) -> dict:
     cfg = s.engine_config()
     out = {"engine": s.engine, "variant": s.variant, "elements_per_span": s.elements_per_span,
            "chunk_size": s.chunk_size}
-    for key in ("dt", "precision", "backend", "rtol", "atol", "max_step"):
-        if hasattr(cfg, key):
-            out[key] = getattr(cfg, key)
+    if s.engine == "reference":
+        out.update({k: getattr(cfg.reference, k) for k in ("rtol", "atol", "max_step")})
+    else:
+        out.update({k: getattr(cfg, k) for k in ("dt", "precision", "backend")})
     return out
 
 

@@ -1,10 +1,9 @@
 """What a calibration is asked to do: targets, free parameters, start, method and solver settings."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
-from ..config import EngineConfig, ReferenceConfig
-from ..engines import ENGINES
+from ..config import EngineConfig
 from ..model import VARIANTS
 from ..params import EffectiveParams
 from .objective import OBJECTIVES
@@ -26,8 +25,9 @@ class CalibrationSetup:
     together too); ``profile_points`` points per 1-D line
     scan through the optimum (0: none); the identified range of a parameter is where that
     line scan stays within ``profile_tolerance`` of the optimum's J. ``n_seeds`` realisations
-    for every case that lists no seeds of its own. ``config``: the engine's settings (None:
-    dt 0.1 ms, indices only).
+    for every case that lists no seeds of its own. ``config``: the engine's settings, one
+    :class:`~pantotaichi.config.EngineConfig` whichever the engine (None: dt 0.1 ms); its
+    ``chunk_size`` bounds the instances per launch, and a calibration keeps indices only.
     """
 
     targets: CalibrationTargets
@@ -45,10 +45,14 @@ class CalibrationSetup:
     profile_points: int = 17
     profile_tolerance: float = 0.01
     engine: str = "taichi"
-    config: object = None
+    config: EngineConfig | None = None
     variant: str = "multibody"
     elements_per_span: int = 4
-    chunk_size: int = 2048
+
+    @property
+    def chunk_size(self) -> int:
+        """Most instances per launch (the engine settings' ``chunk_size``)."""
+        return self.engine_config().chunk_size
 
     def refine_step_sizes(self) -> tuple:
         """Steps of the refinement in unit coordinates: ``refine_step`` or half the scan's
@@ -56,17 +60,14 @@ class CalibrationSetup:
         h0 = self.refine_step if self.refine_step is not None else 0.5 * scan_spacing(self.n_scan, len(self.free))
         return tuple(h0 / 2**i for i in range(self.refine_steps))
 
-    def engine_config(self):
-        """The engine's settings; the ensemble engines keep indices only (no histories, no snapshots)."""
-        if self.engine == "reference":
-            return self.config or ReferenceConfig(snapshot_every=0)
-        cfg = self.config or EngineConfig()
-        return replace(cfg, keep_histories=False, snapshot_every=0)
+    def engine_config(self) -> EngineConfig:
+        """The engine's settings, keeping indices only (no histories, no beam snapshots)."""
+        return (self.config or EngineConfig()).indices_only()
 
     def validate(self) -> None:
         """One-line ``ValueError`` for a bad setting, before anything runs."""
         _check_choice("objective", self.objective, OBJECTIVES)
-        _check_choice("engine", self.engine, ENGINES)
+        self.engine_config().check_engine(self.engine)
         _check_choice("variant", self.variant, VARIANTS)
         _check_int("--seeds", self.n_seeds, 1, MAX_SEEDS)
         _check_int("--n-scan", self.n_scan, 1, MAX_SCAN)
@@ -75,7 +76,6 @@ class CalibrationSetup:
         if self.refine_step is not None and not 0 < self.refine_step <= 0.5:
             raise ValueError(f"refine_step must be in (0, 0.5] (unit coordinates), got {self.refine_step!r}")
         _check_int("--elements-per-span", self.elements_per_span, 1, 64)
-        _check_int("--chunk-size", self.chunk_size, 1, 10**7)
         if self.profile_points != 0:
             _check_int("--profile-points", self.profile_points, 3, 1001)
         if not (self.profile_tolerance > 0 and self.profile_tolerance < float("inf")):
@@ -88,8 +88,6 @@ class CalibrationSetup:
             pitch = sorted({t.statistic for c in self.targets.cases for t in c.targets} & {"eta_phi", "eta_U"})
             if pitch:
                 raise ValueError(f"{', '.join(pitch)} need two strips: use the multibody variant")
-        if isinstance(self.engine_config(), EngineConfig):
-            self.engine_config().validate()
 
 
 def scan_spacing(n: int, d: int) -> float:

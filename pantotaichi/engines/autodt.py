@@ -17,9 +17,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..indices import INDEX_KEYS
 from .stability import extreme_instances, nice_dt, unstable_instances
 
-INDICES = ("eta_phi", "eta_sigma", "eta_U", "max", "min", "mean", "std")
 MIN_FORCE_SCALE = 0.01
 """The minimum force can be ~0 N (contact loss): its error is taken relative to
 max(|min|, 1 % of the mean force) so a vanishing minimum does not divide by zero."""
@@ -43,7 +43,7 @@ class StepChoice:
 def relative_errors(a: dict, b: dict) -> dict:
     """|a − b| / scale per index (scale: |b|, or the floor for the minimum force)."""
     out = {}
-    for k in INDICES:
+    for k in INDEX_KEYS:
         scale = abs(b[k]) if k != "min" else max(abs(b[k]), MIN_FORCE_SCALE * abs(b["mean"]))
         out[k] = abs(a[k] - b[k]) / scale if scale > 0 else 0.0
     return out
@@ -58,22 +58,41 @@ def pilot_model(model, pilot_time: float):
     return replace(pilot, timeline=replace(tl, t_end=t_end, window_start=max(tl.t_run, 0.5 * (tl.t_run + t_end))))
 
 
-def choose_time_step(model, engine: str = "taichi", config=None, tolerance: float = 1e-3,
+def resolve(config, engine: str, models) -> tuple:
+    """(settings, choice): ``config`` with ``dt = "auto"`` replaced by the step chosen on
+    ``models`` (the smallest of :func:`choose_time_step` over them: every model of an ensemble
+    runs with the one step), and the :class:`StepChoice` behind it; ``config`` unchanged and
+    None when its dt is a number or the engine is the reference path (no fixed step).
+
+    The one place where ``"auto"`` becomes a number: ``engines.simulate`` calls it with its
+    model, the ensemble runner once with a whole ensemble (:func:`pantotaichi.ensemble.prepare`).
+    """
+    if not config.auto_dt or engine == "reference":
+        return config, None
+    choices = [choose_time_step(m, engine, config, config.tolerance) for m in models]
+    if not choices:
+        raise ValueError("dt = 'auto' needs at least one instance to choose the step on")
+    best = min(choices, key=lambda c: c.dt)
+    return replace(config, dt=best.dt), best
+
+
+def choose_time_step(model, engine: str = "taichi", config=None, tolerance: float | None = None,
                      pilot_dt: float | None = None, pilot_time: float = 0.5) -> StepChoice:
     """The largest stable dt [s] whose estimated relative error of every SPEC §4 index is
-    ≤ ``tolerance`` (module docstring). ``pilot_dt`` (default: the largest stable step of the
-    1 ms / k family, at most 0.5 ms) is the pilot's h."""
+    ≤ ``tolerance`` (default: ``config.tolerance``; module docstring). ``pilot_dt`` (default:
+    the largest stable step of the 1 ms / k family, at most 0.5 ms) is the pilot's h."""
     from . import simulate
     from ..config import EngineConfig
+    config = config or EngineConfig()
+    tolerance = config.tolerance if tolerance is None else tolerance
     if not 0 < tolerance < 1:
         raise ValueError(f"tolerance must be in (0, 1), got {tolerance:g}")
-    config = config or EngineConfig()
     picks = extreme_instances(model)
     h = _stable(model, picks, pilot_dt or 5e-4)
     pilot = pilot_model(model, pilot_time)
     runs = [simulate(pilot, engine, replace(config, dt=d, snapshot_every=0, keep_histories=False))
             for d in (h, h / 2)]
-    worst, name = 0.0, INDICES[0]
+    worst, name = 0.0, INDEX_KEYS[0]
     for r1, r2 in zip(*runs):
         if r1.status != "ok" or r2.status != "ok":
             raise ValueError(f"the dt pilot diverged at dt = {h:g} s; give --dt explicitly")

@@ -74,14 +74,14 @@ def imex_step(model, solver, qp, vp, qc, vc, t, dt):
 
 
 def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool = False,
-                   progress=None, on_chunk=None) -> list:
+                   progress=None, on_chunk=None, plan=None) -> list:
     """Advance all instances of ``model`` together; returns a list of :class:`Result`.
 
     ``progress(done_steps, total_steps)`` and ``on_chunk(chunk)`` are called after every
     ``config.steps_per_launch`` steps (see :func:`pantotaichi.engines.common.ChunkEmitter`).
     """
     config = config or EngineConfig()
-    plan = step_plan(model.timeline, config.dt)
+    plan = plan or step_plan(model.timeline, config.dt)   # engines.simulate builds it once
     dt, n = plan.dt, model.n_instances
     solver = BeamSolver(model, dt)
     qp, vp = model.q_start.copy(), np.zeros_like(model.q_start)

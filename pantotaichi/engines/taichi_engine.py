@@ -245,12 +245,12 @@ def evaluate_states(model, t: float, state, config: EngineConfig | None = None) 
 
 
 def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool = False,
-                    progress=None, on_chunk=None, order=None) -> list:
+                    progress=None, on_chunk=None, order=None, plan=None) -> list:
     """Advance all instances in Taichi kernels; returns a list of :class:`Result`
     (``order``: instances into chosen lanes, :class:`LaneSlots`; tests only)."""
     import taichi as ti
     config = config or EngineConfig()
-    plan = step_plan(model.timeline, config.dt)
+    plan = plan or step_plan(model.timeline, config.dt)   # engines.simulate builds it once
     arch = init_backend(config.backend, config.precision)
     consts = _constants(model, config)
     lanes = layout_lanes(config, model.n_instances, arch, model.n_instances * plan.n_steps, consts)

@@ -16,6 +16,9 @@ Layout (format 1), for instance key ``i`` (its index in the sweep):
 Log times are integer nanoseconds of simulated time. The file is written to a temporary
 sibling and renamed on success; on KeyboardInterrupt it is finished (valid, with every
 finished instance) and renamed, on any other error removed.
+
+This module writes (and :mod:`.replay` reads); it does not run anything: the ensemble
+runner feeds an archive through :class:`ArchiveFeed` (``pantotaichi.ensemble.run_archived``).
 """
 from __future__ import annotations
 
@@ -252,6 +255,10 @@ class ArchiveWriter:
         self._file.close()
         self._tmp.unlink(missing_ok=True)
 
+    def feed(self, offset: int = 0, extra=None) -> "ArchiveFeed":
+        """This archive as a sink of the ensemble runner (:class:`ArchiveFeed`)."""
+        return ArchiveFeed(self, offset, extra)
+
     def __enter__(self):
         return self
 
@@ -278,46 +285,36 @@ def write_results(path, model, results, *, engine=None, config=None, keys=None,
     return Path(path)
 
 
-def simulate_archived(model, path, *, engine: str = "taichi", config=None, batch_size=None,
-                      resume: bool = False, deflection_every: int = 1, progress=None, on_chunk=None,
-                      engine_progress=None, extended: bool = False, layout: str = "auto",
-                      params_label: str | None = None) -> list:
-    """Simulate ``model`` in batches and archive it as it goes; returns every Result.
-
-    Instance i of ``model`` has key i. ``batch_size`` instances share one ``simulate`` call
-    (a finished batch is marked done before the next starts, so an interrupt loses at most
-    one batch). ``resume``: instances an existing archive at ``path`` holds as finished
-    (with the same spec) are copied from it instead of simulated again.
-    ``progress(done_instances, n_instances)`` is called after each batch;
-    ``engine_progress(done_steps, total_steps)`` and ``on_chunk(chunk)`` go to ``simulate``
-    (the chunk's instance i is the batch's i-th instance, which is key i without batches).
-    """
-    from ..ensemble import EnsembleSetup, iter_ensemble, subset_chunks
+def finished_results(path, model) -> dict:
+    """{key: Result} of the instances the archive at ``path`` holds as finished with the spec
+    instance ``key`` of ``model`` has (what a resumed run need not simulate again)."""
     from .replay import read_archive
-    path = check_writable(path)
-    previous = {}
-    if resume and path.exists():
-        _, old = read_archive(path)
-        specs = [s.as_dict() for s in model.specs]
-        previous = {r.meta["key"]: r for r in old
-                    if r.meta["key"] < model.n_instances and jsonable(specs[r.meta["key"]]) == r.meta.get("spec")}
-    todo = [i for i in range(model.n_instances) if i not in previous]
-    size = batch_size or max(len(todo), 1)
-    results = dict(previous)
-    extra = {"params_label": params_label} if params_label else None
-    with ArchiveWriter.for_model(path, model, engine, config, deflection_every=deflection_every,
-                                 layout=layout, extra=extra) as w:
-        for key, r in previous.items():
-            w.write_result(key, r, decimate=False)   # already decimated when first written
-        setup = EnsembleSetup(engine=engine, config=config)
-        tick = (lambda keys, done, total: engine_progress(done, total)) if engine_progress is not None else None
-        for keys, _, batch in iter_ensemble(setup, subset_chunks(model, todo, size), progress=tick,
-                                            live=lambda keys, sub: w.chunk_sink(sub, keys, then=on_chunk),
-                                            extended=extended):
-            for key, r in zip(keys, batch):
-                r.meta.update(instance=key, key=key)
-                w.mark_done(key, r)
-                results[key] = r
-            if progress is not None:
-                progress(len(results), model.n_instances)
-    return [results[i] for i in range(model.n_instances)]
+    _, old = read_archive(path)
+    specs = [s.as_dict() for s in model.specs]
+    return {r.meta["key"]: r for r in old
+            if r.meta["key"] < model.n_instances and jsonable(specs[r.meta["key"]]) == r.meta.get("spec")}
+
+
+class ArchiveFeed:
+    """The archive as a sink of the ensemble runner (:mod:`pantotaichi.ensemble`): each chunk's
+    samples are written as the engine produces them, each finished instance gets its done
+    mark. The runner's key ``k`` is archived as ``offset + k``; ``extra``: more metadata of
+    every instance (e.g. its parameter-set hash in a sweep)."""
+
+    def __init__(self, writer: ArchiveWriter, offset: int = 0, extra=None):
+        self.writer, self.offset, self.extra = writer, int(offset), extra
+
+    def open_chunk(self, keys, model):
+        """``on_chunk`` writing the chunk's live data (instance i of ``model`` → key ``keys[i]``)."""
+        return self.writer.chunk_sink(model, [self.offset + k for k in keys], extra=self.extra)
+
+    def chunk_done(self, keys, results) -> None:
+        """Mark each finished instance done (its result's meta gets its archive key)."""
+        for k, r in zip(keys, results):
+            key = self.offset + k
+            r.meta.update(instance=key, key=key)
+            self.writer.mark_done(key, r)
+
+    def copy_finished(self, key, result) -> None:
+        """A result kept from an earlier run: written whole (already decimated when first written)."""
+        self.writer.write_result(self.offset + key, result, decimate=False, extra=self.extra)

@@ -33,6 +33,7 @@ import math
 from dataclasses import replace
 
 from .. import indices as idx
+from ..indices import INDEX_KEYS
 from ..params import KMH
 from .runner import StudyConfig, run_specs, spec
 
@@ -41,7 +42,6 @@ CASE_COMPONENTS = {"baseline": (), "adverse": ("friction", "heights", "stiffness
 SOURCE_NAMES = {"irregularity": "wire irregularity", "friction": "friction field", "heights": "support heights",
                 "stiffness": "support stiffness"}
 KEYS = ("eta_sigma", "imbalance_rms")
-INDEX_KEYS = ("eta_phi", "eta_sigma", "eta_U", "max", "min", "mean", "std")
 
 
 def windowed(result, start: float, length: float, sample_rate: float) -> dict:

@@ -9,7 +9,7 @@ much. Used by the report (``report.directions_md``) and ``reproduce --json``.
 from __future__ import annotations
 
 from . import paper_data as pd
-from .objective import INDEX_KEYS
+from ..indices import PRIMARY_KEYS
 
 NAMES = {"eta_phi": "η_φ [deg]", "eta_sigma": "η_σ [N]", "eta_U": "η_U [%]"}
 
@@ -33,7 +33,7 @@ def _scenario(summary) -> list:
 
 def _optimisation(summary) -> list:
     out = []
-    for k in INDEX_KEYS:
+    for k in PRIMARY_KEYS:
         imp = summary["table5"]["improvement_pct"][k]
         out.append(_statement(f"optimisation lowers {NAMES[k]}", imp > 0, imp, pd.TABLE5["improvement_pct"][k]))
         for c in summary["table8"]:

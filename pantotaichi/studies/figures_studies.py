@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .figures_histories import DPI, _save  # noqa: E402
-from .objective import INDEX_KEYS  # noqa: E402
+from ..indices import PRIMARY_KEYS  # noqa: E402
 
 LABELS = {"eta_phi": "η_φ (max pitch)", "eta_sigma": "η_σ (force std)", "eta_U": "η_U (imbalance)"}
 
@@ -19,11 +19,11 @@ LABELS = {"eta_phi": "η_φ (max pitch)", "eta_sigma": "η_σ (force std)", "eta
 def heat_map(sens: dict, path) -> str:
     """Mean trends [% per %] of each index (columns) for each parameter (rows) (Fig 8)."""
     params = sens["params"]
-    m = np.array([[sens["trend"][p][k] for k in INDEX_KEYS] for p in params])
+    m = np.array([[sens["trend"][p][k] for k in PRIMARY_KEYS] for p in params])
     lim = np.nanmax(np.abs(m)) if np.any(np.isfinite(m)) else 1.0
     fig, ax = plt.subplots(figsize=(5.5, 4))
     im = ax.imshow(m, cmap="RdBu_r", vmin=-lim, vmax=lim)
-    ax.set_xticks(range(len(INDEX_KEYS)), [LABELS[k].replace(" (", "\n(") for k in INDEX_KEYS], fontsize=8)
+    ax.set_xticks(range(len(PRIMARY_KEYS)), [LABELS[k].replace(" (", "\n(") for k in PRIMARY_KEYS], fontsize=8)
     ax.set_yticks(range(len(params)), params)
     for i in range(m.shape[0]):
         for j in range(m.shape[1]):
@@ -38,7 +38,7 @@ def curves(sens: dict, path) -> str:
     lev = [0.0] + list(sens["levels_pct"])
     order = np.argsort(lev)
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
-    for ax, k in zip(axes, INDEX_KEYS):
+    for ax, k in zip(axes, PRIMARY_KEYS):
         for p in sens["params"]:
             y = [0.0] + list(sens["change_pct"][p][k])
             ax.plot(np.array(lev)[order], np.array(y)[order], "o-", ms=3, label=p)
@@ -84,7 +84,7 @@ def radar(before: dict, after: dict, risk_threshold: float, j_after: float, path
     th = before["poor_contact_thresholds"]
     i = int(np.argmin(np.abs(np.asarray(th) - risk_threshold)))
     rb, ra = before["poor_contact_risk"][i], after["poor_contact_risk"][i]
-    vals = [after[k] / before[k] for k in INDEX_KEYS] + [after["max"] / before["max"],
+    vals = [after[k] / before[k] for k in PRIMARY_KEYS] + [after["max"] / before["max"],
                                                          ra / rb if rb > 0 else 1.0, j_after]
     ang = np.linspace(0, 2 * np.pi, len(vals), endpoint=False).tolist()
     fig = plt.figure(figsize=(5, 5))
@@ -112,7 +112,7 @@ def _grouped_bars(ax, groups, series: dict, ylabel):
 def robustness(rob: dict, path) -> str:
     """Improvement [%] of each index under each friction seed (Fig 17)."""
     fig, ax = plt.subplots(figsize=(7, 3.8))
-    series = {LABELS[k]: [p["improvement_pct"][k] for p in rob["per_seed"]] for k in INDEX_KEYS}
+    series = {LABELS[k]: [p["improvement_pct"][k] for p in rob["per_seed"]] for k in PRIMARY_KEYS}
     _grouped_bars(ax, [str(s) for s in rob["seeds"]], series, "improvement [%]")
     ax.set(xlabel="friction seed", title="Optimised design across friction realisations")
     return _save(fig, path)
@@ -123,8 +123,8 @@ def ranking_counts(rob: dict, path) -> str:
     fig, ax = plt.subplots(figsize=(7, 3.8))
     cnt = rob["first_ranked_counts"]
     params = list(next(iter(cnt.values()))["first"])
-    series = {p: [cnt[k]["first"][p] for k in INDEX_KEYS] for p in params}
-    _grouped_bars(ax, [LABELS[k] for k in INDEX_KEYS], series, "seeds ranking it first")
+    series = {p: [cnt[k]["first"][p] for k in PRIMARY_KEYS] for p in params}
+    _grouped_bars(ax, [LABELS[k] for k in PRIMARY_KEYS], series, "seeds ranking it first")
     ax.set_title("+10 % one-at-a-time ranking")
     return _save(fig, path)
 
@@ -142,8 +142,8 @@ def weights(tab7: dict, path) -> str:
 def cross_condition(tab8: dict, path) -> str:
     """Change [%] of each index in the verification conditions (Fig 20)."""
     fig, ax = plt.subplots(figsize=(7, 3.8))
-    series = {c: [tab8[c][k]["change_pct"] for k in INDEX_KEYS] for c in tab8}
-    _grouped_bars(ax, [LABELS[k] for k in INDEX_KEYS], series, "change [%]")
+    series = {c: [tab8[c][k]["change_pct"] for k in PRIMARY_KEYS] for c in tab8}
+    _grouped_bars(ax, [LABELS[k] for k in PRIMARY_KEYS], series, "change [%]")
     ax.axhline(0, color="k", lw=0.5)
     ax.set_title("Optimised design, not re-tuned")
     return _save(fig, path)
@@ -152,7 +152,7 @@ def cross_condition(tab8: dict, path) -> str:
 def mc_histograms(mc: dict, path) -> str:
     """Distributions of the improvements over the Monte Carlo realisations."""
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.5))
-    for ax, k in zip(axes, INDEX_KEYS):
+    for ax, k in zip(axes, PRIMARY_KEYS):
         v = np.asarray(mc["improvements_pct"][k], float)
         s = mc["improvement"][k]
         ax.hist(v[np.isfinite(v)], bins=30, color="tab:blue", alpha=0.8)

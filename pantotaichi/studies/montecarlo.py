@@ -23,7 +23,8 @@ from dataclasses import replace
 import numpy as np
 from scipy.stats import qmc
 
-from .objective import INDEX_KEYS, Penalty, Weights, evaluate, improvement_pct
+from ..indices import PRIMARY_KEYS
+from .objective import Penalty, Weights, evaluate, improvement_pct
 from .runner import DESIGN_VARS, StudyConfig, design_from_r, indices_of, run_specs, spec
 from .search import BOUND
 
@@ -73,13 +74,13 @@ def run_monte_carlo(cfg: StudyConfig, r_opt, n: int = 1000, master_seed: int = 2
         specs.append(spec(cfg, opt, friction_seed=int(fs), height_seed=int(hs)))
     ind = indices_of(run_specs(_lean(cfg), specs, progress))
     base, after = ind[0::2], ind[1::2]
-    imp = {k: np.array([improvement_pct(b[k], a[k]) for b, a in zip(base, after)]) for k in INDEX_KEYS}
-    all_better = np.all([imp[k] > 0 for k in INDEX_KEYS], axis=0)
-    finite = np.all([np.isfinite(imp[k]) for k in INDEX_KEYS], axis=0)
+    imp = {k: np.array([improvement_pct(b[k], a[k]) for b, a in zip(base, after)]) for k in PRIMARY_KEYS}
+    all_better = np.all([imp[k] > 0 for k in PRIMARY_KEYS], axis=0)
+    finite = np.all([np.isfinite(imp[k]) for k in PRIMARY_KEYS], axis=0)
     return {"n": n, "master_seed": master_seed, "r_opt": dict(zip(DESIGN_VARS, map(float, r_opt))),
-            "improvement": {k: distribution_summary(imp[k]) for k in INDEX_KEYS},
+            "improvement": {k: distribution_summary(imp[k]) for k in PRIMARY_KEYS},
             "p_all_better": float(np.mean(all_better[finite])) if np.any(finite) else math.nan,
-            "n_diverged": int(np.sum(~finite)), "improvements_pct": {k: imp[k].tolist() for k in INDEX_KEYS},
+            "n_diverged": int(np.sum(~finite)), "improvements_pct": {k: imp[k].tolist() for k in PRIMARY_KEYS},
             "seeds": seeds.tolist(), "config": cfg.describe()}
 
 
@@ -130,7 +131,7 @@ def run_scan(cfg: StudyConfig, r_opt, n: int = 10000, method: str = "sobol", wei
 
 
 def _scan_summary(designs, ind, J, feas, method) -> dict:
-    eta = np.array([[i.get(k, math.nan) for k in INDEX_KEYS] for i in ind])
+    eta = np.array([[i.get(k, math.nan) for k in PRIMARY_KEYS] for i in ind])
     box_feas = feas.copy()
     box_feas[:2] = False   # rank the search optimum against the scanned designs only
     j_search = float(J[1])
@@ -142,11 +143,11 @@ def _scan_summary(designs, ind, J, feas, method) -> dict:
             "n_diverged": int(np.sum(~np.isfinite(J))), "J_search": j_search,
             "search_feasible": bool(feas[1]),
             "best": None if best is None else {"r": dict(zip(DESIGN_VARS, designs[best].tolist())),
-                                               "J": float(J[best]), **dict(zip(INDEX_KEYS, eta[best].tolist()))},
+                                               "J": float(J[best]), **dict(zip(PRIMARY_KEYS, eta[best].tolist()))},
             "share_feasible_better_than_search": float(np.mean(J[box_feas] < j_search)) if np.any(box_feas) else math.nan,
             "search_is_best": bool(best is None or J[best] >= j_search - 1e-4),
             "search_dominated_by": opt_dominated_by,
             "pareto": [{"r": dict(zip(DESIGN_VARS, designs[i].tolist())), "J": float(J[i]),
-                        **dict(zip(INDEX_KEYS, eta[i].tolist()))} for i in front],
+                        **dict(zip(PRIMARY_KEYS, eta[i].tolist()))} for i in front],
             "r": designs[2:].tolist(), "J": J[2:].tolist(), "feasible": feas[2:].tolist(),
             "eta": eta[2:].tolist()}

@@ -25,7 +25,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-INDEX_KEYS = ("eta_phi", "eta_sigma", "eta_U")
+from ..indices import PRIMARY_KEYS
+
 WEIGHT_SETS = {"W1": (0.40, 0.35, 0.25), "W2": (0.50, 0.30, 0.20), "W3": (0.30, 0.35, 0.35)}
 
 
@@ -81,13 +82,13 @@ def evaluate(ind: dict, base: dict, weights: Weights = Weights(), pen: Penalty =
     NaN or infinite indices (a diverged run) give J = +inf and ``feasible`` False;
     ``feasible`` is otherwise P == 0 (no soft constraint active).
     """
-    keys = INDEX_KEYS + ("mean", "max", "min")
+    keys = PRIMARY_KEYS + ("mean", "max", "min")
     if not _finite(ind, keys):
         return {"J": math.inf, "ratios": None, "terms": None, "P": math.inf, "feasible": False}
-    ratios = {k: ind[k] / base[k] for k in INDEX_KEYS}
+    ratios = {k: ind[k] / base[k] for k in PRIMARY_KEYS}
     terms = penalty_terms(ind, base, pen)
     p = sum(terms.values())
-    j = sum(w * ratios[k] for w, k in zip(weights.w, INDEX_KEYS)) + p
+    j = sum(w * ratios[k] for w, k in zip(weights.w, PRIMARY_KEYS)) + p
     return {"J": j, "ratios": ratios, "terms": terms, "P": p, "feasible": p == 0.0}
 
 

@@ -8,7 +8,8 @@ optimum histories are kept for Figs 11–16.
 """
 from __future__ import annotations
 
-from .objective import INDEX_KEYS, Penalty, Weights, evaluate, improvement_pct
+from ..indices import PRIMARY_KEYS
+from .objective import Penalty, Weights, evaluate, improvement_pct
 from .runner import DESIGN_VARS, StudyConfig, baseline_design, design_from_r, run_specs, spec
 from .search import STEPS, coordinate_search
 
@@ -65,8 +66,8 @@ def table4(r_opt, params=None) -> dict:
 
 def table5(before: dict, after: dict) -> dict:
     """η before/after, improvements [%], and the pitch–force-difference correlations."""
-    out = {"before": {k: before[k] for k in INDEX_KEYS}, "after": {k: after[k] for k in INDEX_KEYS},
-           "improvement_pct": {k: improvement_pct(before[k], after[k]) for k in INDEX_KEYS}}
+    out = {"before": {k: before[k] for k in PRIMARY_KEYS}, "after": {k: after[k] for k in PRIMARY_KEYS},
+           "improvement_pct": {k: improvement_pct(before[k], after[k]) for k in PRIMARY_KEYS}}
     for k in CORRELATION_KEYS:
         out[f"{k}_before"], out[f"{k}_after"] = before.get(k), after.get(k)
     for k in ("mean", "max", "min", "std"):

@@ -10,7 +10,7 @@ import math
 
 from . import paper_data as pd
 from .directions import NAMES, directions
-from .objective import INDEX_KEYS
+from ..indices import PRIMARY_KEYS
 
 def rel_diff(ours, paper) -> str:
     if ours is None or paper is None or not math.isfinite(ours):
@@ -41,8 +41,8 @@ def table2_md(t2: dict) -> list:
 
 
 def table3_md(t3: dict) -> list:
-    rows = [[r["elements_per_span"], _f(r["dt_ms"], ".3f"), *(_f(r[k], ".4f") for k in INDEX_KEYS),
-             *(_f(r["change_vs_finest_pct"][k], "+.2f") for k in INDEX_KEYS)] for r in t3["table3"]]
+    rows = [[r["elements_per_span"], _f(r["dt_ms"], ".3f"), *(_f(r[k], ".4f") for k in PRIMARY_KEYS),
+             *(_f(r["change_vs_finest_pct"][k], "+.2f") for k in PRIMARY_KEYS)] for r in t3["table3"]]
     paper = [[r["elements_per_span"], r["max_step_ms"], r["eta_phi"], r["eta_sigma"], r["eta_U"]]
              for r in pd.TABLE3]
     return ["## Table 3 — convergence (adverse, 120 km/h)", "",
@@ -54,8 +54,8 @@ def table3_md(t3: dict) -> list:
 
 
 def sensitivity_md(s: dict) -> list:
-    rows = [[p, *(_f(s["trend"][p][k], "+.4f") for k in INDEX_KEYS)] for p in s["params"]]
-    rank = [[NAMES[k], " > ".join(s["ranking"][k]), pd.SENSITIVITY_RANKING[k]] for k in INDEX_KEYS]
+    rows = [[p, *(_f(s["trend"][p][k], "+.4f") for k in PRIMARY_KEYS)] for p in s["params"]]
+    rank = [[NAMES[k], " > ".join(s["ranking"][k]), pd.SENSITIVITY_RANKING[k]] for k in PRIMARY_KEYS]
     out = ["## §4.1 — one-factor sensitivity (adverse, 120 km/h)", "",
            "Mean trend = least-squares slope through the origin of the index change [%] against "
            "the parameter change [%] over ±10/20/30 % (an elasticity).", ""] + \
@@ -65,7 +65,7 @@ def sensitivity_md(s: dict) -> list:
         m = s["f0_check"]["max_abs_pct"]
         pm = pd.F0_CHECK_MAX_ABS_PCT
         out += ["F0 ±30 % check, largest |change| [%] (ours / paper): " +
-                ", ".join(f"{NAMES[k]} {m[k]:.2f} / {pm[k]:.2f}" for k in INDEX_KEYS), ""]
+                ", ".join(f"{NAMES[k]} {m[k]:.2f} / {pm[k]:.2f}" for k in PRIMARY_KEYS), ""]
     if s.get("diverged"):
         out += [f"Diverged perturbations (excluded): {s['diverged']}", ""]
     return out
@@ -76,7 +76,7 @@ def optimisation_md(o: dict) -> list:
     rows4 = [[k, _f(t4[k]["baseline"], ".4g"), _f(100 * t4[k]["r"], "+.1f"),
               _f(100 * pd.TABLE4["r"][k], "+.1f"), _f(t4[k]["optimised"], ".4g")] for k in t4]
     rows5 = []
-    for k in INDEX_KEYS:
+    for k in PRIMARY_KEYS:
         rows5.append([NAMES[k], _f(t5["before"][k]), _f(pd.TABLE5["before"][k]), _f(t5["after"][k]),
                       _f(pd.TABLE5["after"][k]), _f(t5["improvement_pct"][k], ".2f"),
                       _f(pd.TABLE5["improvement_pct"][k], ".2f")])
@@ -92,7 +92,7 @@ def optimisation_md(o: dict) -> list:
 
 def robustness_md(rob: dict, t7: dict, t8: dict) -> list:
     rows6 = []
-    for k in INDEX_KEYS:
+    for k in PRIMARY_KEYS:
         s = rob["summary"][k]
         pr = pd.TABLE6["improvement_range_pct"][k]
         pb, po = pd.TABLE6["baseline_mean_sd"][k], pd.TABLE6["optimised_mean_sd"][k]
@@ -103,12 +103,12 @@ def robustness_md(rob: dict, t7: dict, t8: dict) -> list:
     cnt = rob["first_ranked_counts"]
     rows18 = [[NAMES[k], ", ".join(f"{p}: {n}" for p, n in cnt[k]["first"].items()),
                " > ".join(cnt[k]["modal_order"]) + f" ({cnt[k]['modal_order_count']}/{len(rob['seeds'])})",
-               pd.SENSITIVITY_RANKING[k]] for k in INDEX_KEYS]
+               pd.SENSITIVITY_RANKING[k]] for k in PRIMARY_KEYS]
     rows7 = [[n, str(t7[n]["w"]), _f(t7[n]["J_opt"]), _f(pd.TABLE7[n]["J_opt"]), _f(t7[n]["reduction_pct"], ".2f"),
               _f(pd.TABLE7[n]["reduction_pct"], ".2f")] for n in t7]
     rows8 = [[c, NAMES[k], _f(t8[c][k]["before"]), _f(pd.TABLE8[c][k][0]), _f(t8[c][k]["after"]),
               _f(pd.TABLE8[c][k][1]), _f(t8[c][k]["change_pct"], "+.2f"), _f(pd.TABLE8[c][k][2], "+.2f")]
-             for c in t8 for k in INDEX_KEYS]
+             for c in t8 for k in PRIMARY_KEYS]
     return ["## Table 6 — friction seeds (support heights fixed)", ""] + \
         _table(["index", "baseline mean ± sd", "paper", "optimised mean ± sd", "paper",
                 "improvement mean (range) [%]", "paper"], rows6) + \
@@ -135,7 +135,7 @@ def _fmt_value(v) -> str:
 
 def spare_length_md(sp: dict) -> list:
     """Convergence in the line's spare length (beyond the paper; studies/response.py)."""
-    keys = ("eta_phi", "eta_sigma", "eta_U", "max", "min")
+    keys = PRIMARY_KEYS + ("max", "min")
     rows = [[str(r["trail_spans"]), *(_f(r[k]) for k in keys),
              *(_f(r["change_vs_longest_pct"][k], "+.3f") for k in keys)] for r in sp["rows"]]
     return ["## Spare length (beyond the paper)", "",

@@ -14,11 +14,10 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from .objective import INDEX_KEYS
+from ..indices import FORCE_KEYS, PRIMARY_KEYS
 from .runner import StudyConfig, run_specs, spec
 from .sensitivity import change_pct
 
-FORCE_STATS = ("max", "min", "mean", "std")
 
 
 def run_response(cfg: StudyConfig, progress=None) -> dict:
@@ -26,9 +25,9 @@ def run_response(cfg: StudyConfig, progress=None) -> dict:
     results = run_specs(cfg, [spec(cfg, scenario="baseline"), spec(cfg, scenario="adverse")], progress)
     table = {}
     for name, r in zip(("baseline", "adverse"), results):
-        table[name] = {k: float(r.indices[k]) for k in FORCE_STATS + INDEX_KEYS}
+        table[name] = {k: float(r.indices[k]) for k in FORCE_KEYS + PRIMARY_KEYS}
     b, a = table["baseline"], table["adverse"]
-    table["change_pct"] = {k: change_pct(a[k], b[k]) for k in FORCE_STATS}
+    table["change_pct"] = {k: change_pct(a[k], b[k]) for k in FORCE_KEYS}
     return {"table2": table, "results": dict(zip(("baseline", "adverse"), results)),
             "config": cfg.describe()}
 
@@ -42,10 +41,10 @@ def run_convergence(cfg: StudyConfig, progress=None) -> dict:
         c = cfg.with_(elements_per_span=n_el, engine_config=replace(cfg.engine_config, dt=step))
         r = run_specs(c, [spec(c)], progress)[0]
         rows.append({"elements_per_span": n_el, "dt_ms": step * 1e3,
-                     **{k: float(r.indices[k]) for k in INDEX_KEYS}})
+                     **{k: float(r.indices[k]) for k in PRIMARY_KEYS}})
     ref = rows[-1]
     for row in rows:
-        row["change_vs_finest_pct"] = {k: change_pct(row[k], ref[k]) for k in INDEX_KEYS}
+        row["change_vs_finest_pct"] = {k: change_pct(row[k], ref[k]) for k in PRIMARY_KEYS}
     worst = max(abs(v) for row in rows for v in row["change_vs_finest_pct"].values())
     return {"table3": rows, "max_abs_change_pct": worst, "config": cfg.describe()}
 
@@ -59,10 +58,10 @@ def run_spare_length(cfg: StudyConfig, spans=SPARE_SPANS, progress=None) -> dict
     for n in spans:
         c = cfg.with_(params=replace(cfg.params, line=replace(cfg.params.line, trail_spans=n)))
         r = run_specs(c, [spec(c)], progress)[0]
-        rows.append({"trail_spans": n, **{k: float(r.indices[k]) for k in INDEX_KEYS + FORCE_STATS}})
+        rows.append({"trail_spans": n, **{k: float(r.indices[k]) for k in PRIMARY_KEYS + FORCE_KEYS}})
     ref = rows[-1]
     for row in rows:
-        row["change_vs_longest_pct"] = {k: change_pct(row[k], ref[k]) for k in INDEX_KEYS + FORCE_STATS}
+        row["change_vs_longest_pct"] = {k: change_pct(row[k], ref[k]) for k in PRIMARY_KEYS + FORCE_KEYS}
     used = cfg.params.line.trail_spans
     at_default = next((r for r in rows if r["trail_spans"] == used), None)
     worst = max(abs(v) for v in at_default["change_vs_longest_pct"].values()) if at_default else float("nan")

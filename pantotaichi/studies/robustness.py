@@ -18,7 +18,8 @@ import math
 import numpy as np
 
 from ..params import KMH
-from .objective import INDEX_KEYS, WEIGHT_SETS, Penalty, Weights, evaluate, improvement_pct
+from ..indices import PRIMARY_KEYS
+from .objective import WEIGHT_SETS, Penalty, Weights, evaluate, improvement_pct
 from .runner import DESIGN_VARS, StudyConfig, baseline_design, design_from_r, indices_of, run_specs, spec
 from .sensitivity import change_pct
 
@@ -34,7 +35,7 @@ def _mean_sd(values) -> tuple:
 def seed_ranking(base: dict, perturbed: dict) -> dict:
     """Per index, the parameters by decreasing |Δ%| at +10 % (Fig 18), with the changes."""
     out = {}
-    for idx in INDEX_KEYS:
+    for idx in PRIMARY_KEYS:
         ch = {p: change_pct(perturbed[p][idx], base[idx]) for p in DESIGN_VARS}
         order = sorted(DESIGN_VARS, key=lambda p: -abs(ch[p]) if math.isfinite(ch[p]) else math.inf)
         out[idx] = {"order": order, "change_pct": ch}
@@ -55,9 +56,9 @@ def run_seeds(cfg: StudyConfig, r_opt, seeds=SEEDS, progress=None) -> dict:
     for i, s in enumerate(seeds):
         b, o = ind[i * stride], ind[i * stride + 1]
         pert = dict(zip(DESIGN_VARS, ind[i * stride + 2:(i + 1) * stride]))
-        per_seed.append({"seed": s, "baseline": {k: b[k] for k in INDEX_KEYS},
-                         "optimised": {k: o[k] for k in INDEX_KEYS},
-                         "improvement_pct": {k: improvement_pct(b[k], o[k]) for k in INDEX_KEYS},
+        per_seed.append({"seed": s, "baseline": {k: b[k] for k in PRIMARY_KEYS},
+                         "optimised": {k: o[k] for k in PRIMARY_KEYS},
+                         "improvement_pct": {k: improvement_pct(b[k], o[k]) for k in PRIMARY_KEYS},
                          "ranking": seed_ranking(b, pert)})
     return {"seeds": list(seeds), "per_seed": per_seed, "summary": _seed_summary(per_seed),
             "first_ranked_counts": _first_counts(per_seed), "config": cfg.describe()}
@@ -65,7 +66,7 @@ def run_seeds(cfg: StudyConfig, r_opt, seeds=SEEDS, progress=None) -> dict:
 
 def _seed_summary(per_seed: list) -> dict:
     out = {}
-    for k in INDEX_KEYS:
+    for k in PRIMARY_KEYS:
         imp = [p["improvement_pct"][k] for p in per_seed]
         out[k] = {"baseline_mean_sd": _mean_sd([p["baseline"][k] for p in per_seed]),
                   "optimised_mean_sd": _mean_sd([p["optimised"][k] for p in per_seed]),
@@ -78,7 +79,7 @@ def _seed_summary(per_seed: list) -> dict:
 def _first_counts(per_seed: list) -> dict:
     """How many seeds rank each parameter first, and how often the full order repeats."""
     out = {}
-    for k in INDEX_KEYS:
+    for k in PRIMARY_KEYS:
         firsts = [p["ranking"][k]["order"][0] for p in per_seed]
         orders = [tuple(p["ranking"][k]["order"]) for p in per_seed]
         common = max(set(orders), key=orders.count)
@@ -112,5 +113,5 @@ def run_cross_condition(cfg: StudyConfig, r_opt, conditions=CONDITIONS, progress
     for i, name in enumerate(conditions):
         b, o = ind[2 * i], ind[2 * i + 1]
         out[name] = {k: {"before": b[k], "after": o[k], "change_pct": change_pct(o[k], b[k])}
-                     for k in INDEX_KEYS}
+                     for k in PRIMARY_KEYS}
     return out

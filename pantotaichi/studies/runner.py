@@ -8,7 +8,7 @@ in launches of at most ``batch_size`` instances on one line, and the study reads
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -21,29 +21,57 @@ DESIGN_VARS = ("l0", "lk", "kb", "cb")        # the optimisation vector x (paper
 QUICK_TIMELINE = Timeline(t_end=3.6, window_start=3.2)
 
 
-@dataclass(frozen=True)
+STUDY_ENGINE = EngineConfig(snapshot_every=0)
+"""A study's engine settings: dt 0.1 ms, no beam snapshots (studies read indices and histories)."""
+_SETUP_NAMES = {"engine": "engine", "engine_config": "config", "timeline": "timeline", "params": "params",
+                "elements_per_span": "elements_per_span", "variant": "variant"}
+"""StudyConfig's names of the fields of its :class:`~pantotaichi.ensemble.EnsembleSetup`."""
+
+
+@dataclass(frozen=True, init=False)
 class StudyConfig:
-    """Settings of a study: engine and solver, run protocol, reference operating point.
+    """Settings of a study: the ensemble it runs (an :class:`~pantotaichi.ensemble.EnsembleSetup`:
+    engine and its settings, run protocol, parameters, mesh) and its reference operating point.
 
     Defaults are the paper's reference case (SPEC §5): adverse scenario at 120 km/h,
     friction and support-height seed 2026, 4 elements per span, 0–5 s protocol with
-    statistics from 3.2 s (SPEC §2.4).
+    statistics from 3.2 s (SPEC §2.4). The setup's fields are read (and given to the
+    constructor and :meth:`with_`) by name: ``engine``, ``engine_config``, ``timeline``,
+    ``params``, ``elements_per_span``, ``variant``; ``batch_size`` is the settings' chunk size.
     """
 
-    engine: str = "taichi"
-    engine_config: EngineConfig = field(default_factory=lambda: EngineConfig(snapshot_every=0))
-    timeline: Timeline = field(default_factory=Timeline)
-    params: Parameters = field(default_factory=Parameters)
-    elements_per_span: int = 4
-    variant: str = "multibody"
-    speed: float = 120.0 * KMH          # [m/s]
-    scenario: str = "adverse"
-    friction_seed: int = 2026
-    height_seed: int = 2026
-    batch_size: int = 2048              # most instances per launch (bounds memory)
-    params_label: str = "line-test"     # the preset or file ``params`` came from (for reports)
+    ensemble: EnsembleSetup
+    speed: float                       # [m/s]
+    scenario: str
+    friction_seed: int
+    height_seed: int
+    params_label: str                  # the preset or file ``params`` came from (for reports)
+
+    def __init__(self, ensemble: EnsembleSetup | None = None, *, speed: float = 120.0 * KMH,
+                 scenario: str = "adverse", friction_seed: int = 2026, height_seed: int = 2026,
+                 params_label: str = "line-test", **setup):
+        names = set(setup) - set(_SETUP_NAMES)
+        if names:
+            raise TypeError(f"StudyConfig got unexpected arguments {sorted(names)}")
+        kw = {_SETUP_NAMES[k]: v for k, v in setup.items()}
+        if ensemble is None:
+            ensemble = EnsembleSetup(**{"config": STUDY_ENGINE, **kw})
+        elif kw:
+            ensemble = replace(ensemble, **kw)
+        for name, value in dict(ensemble=ensemble, speed=speed, scenario=scenario, friction_seed=friction_seed,
+                                height_seed=height_seed, params_label=params_label).items():
+            object.__setattr__(self, name, value)
+
+    engine = property(lambda self: self.ensemble.engine)
+    engine_config = property(lambda self: self.ensemble.config, doc="the engine's settings (EngineConfig)")
+    timeline = property(lambda self: self.ensemble.timeline)
+    params = property(lambda self: self.ensemble.params)
+    elements_per_span = property(lambda self: self.ensemble.elements_per_span)
+    variant = property(lambda self: self.ensemble.variant)
+    batch_size = property(lambda self: self.ensemble.chunk_size, doc="most instances per launch (bounds memory)")
 
     def with_(self, **kw) -> "StudyConfig":
+        """A copy with fields (or setup fields, by their names above) replaced."""
         return replace(self, **kw)
 
     def describe(self) -> dict:
@@ -89,10 +117,8 @@ def run_specs(cfg: StudyConfig, specs: list, progress=None) -> list:
     A diverged instance comes back with status "diverged" and NaN indices; callers treat
     it as infeasible rather than failing the study.
     """
-    setup = EnsembleSetup(cfg.params, cfg.variant, cfg.elements_per_span, cfg.timeline, cfg.engine,
-                          cfg.engine_config, cfg.batch_size)
     tick = (lambda keys, done, total: progress(done, total)) if progress is not None else None
-    return run_ensemble(setup, specs, progress=tick)
+    return run_ensemble(cfg.ensemble, specs, progress=tick)
 
 
 def indices_of(results: list) -> list:

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from .objective import INDEX_KEYS
+from ..indices import PRIMARY_KEYS
 from .runner import DESIGN_VARS, StudyConfig, baseline_design, indices_of, run_specs, spec
 
 LEVELS = (-0.30, -0.20, -0.10, 0.10, 0.20, 0.30)
@@ -62,7 +62,7 @@ def rank(trends: dict, params) -> dict:
     def key(name, idx):
         v = trends[name][idx]
         return -abs(v) if math.isfinite(v) else math.inf
-    return {idx: sorted(params, key=lambda n: key(n, idx)) for idx in INDEX_KEYS}
+    return {idx: sorted(params, key=lambda n: key(n, idx)) for idx in PRIMARY_KEYS}
 
 
 def analyse(cases: list, indices: list, params=DESIGN_VARS, levels=LEVELS) -> dict:
@@ -73,8 +73,8 @@ def analyse(cases: list, indices: list, params=DESIGN_VARS, levels=LEVELS) -> di
     curves, trends = {}, {}
     for name in list(params) + (["F0"] if any(c["param"] == "F0" for c in cases) else []):
         curves[name] = {idx: [change_pct(by[(name, round(lev, 9))][idx], base[idx]) for lev in levels]
-                        for idx in INDEX_KEYS}
-        trends[name] = {idx: mean_trend(lev_pct, curves[name][idx]) for idx in INDEX_KEYS}
+                        for idx in PRIMARY_KEYS}
+        trends[name] = {idx: mean_trend(lev_pct, curves[name][idx]) for idx in PRIMARY_KEYS}
     out = {"levels_pct": lev_pct, "params": list(params), "baseline": base,
            "change_pct": {n: curves[n] for n in params}, "trend": {n: trends[n] for n in params},
            "ranking": rank(trends, params),
@@ -82,7 +82,7 @@ def analyse(cases: list, indices: list, params=DESIGN_VARS, levels=LEVELS) -> di
                         if not math.isfinite(ind.get("eta_sigma", math.nan))]}
     if "F0" in curves:
         out["f0_check"] = {"change_pct": curves["F0"],
-                           "max_abs_pct": {idx: float(np.nanmax(np.abs(curves["F0"][idx]))) for idx in INDEX_KEYS}}
+                           "max_abs_pct": {idx: float(np.nanmax(np.abs(curves["F0"][idx]))) for idx in PRIMARY_KEYS}}
     out["cases"] = [{"param": c["param"], "level": c["level"], "value": c["value"], "indices": ind}
                     for c, ind in zip(cases, indices)]
     return out

@@ -1,14 +1,11 @@
 """Checks of a :class:`~pantotaichi.sweep.plan.SweepPlan` that must pass before anything runs.
 
-dt against the output interval and the scheme's stability limit
-(the scheme's own check, :func:`pantotaichi.engines.stability.check_time_step`, applied
-to the sweep's corner instances), the engine's availability. Every failure is a
-one-line ``ValueError``.
+dt against the scheme's stability limit (the scheme's own check,
+:func:`pantotaichi.engines.stability.check_time_step`, applied to the sweep's corner
+instances), the engine's availability. Every failure is a one-line ``ValueError``.
 """
 from __future__ import annotations
 
-
-from ..engines.common import step_plan
 from ..engines.stability import check_time_step as check_time_step_of_model
 from ..model import InstanceSpec, build_model
 from ..model.build import line_spans
@@ -44,11 +41,11 @@ def corner_blocks(plan) -> list:
 
 
 def check_time_step(plan) -> None:
-    """dt divides the output interval and is within the scheme's stability limit at the
-    sweep's corners (the engine checks each chunk's extremes again when it runs)."""
+    """dt is within the scheme's stability limit at the sweep's corners (the engine checks
+    each chunk's extremes again when it runs; that dt divides the output interval was checked
+    when the plan's step plan was built, ``plan.prepare_plan``)."""
     s = plan.settings
     if s.engine != "reference":
-        step_plan(s.timeline(), s.dt)
         for block in corner_blocks(plan):
             probe = probe_model(plan, block.params)
             check_time_step_of_model(probe, s.dt, instances=range(probe.n_instances))
@@ -87,6 +84,6 @@ def check_engine_available(engine: str) -> None:
 
 
 def check_plan(plan) -> None:
-    """All checks that must pass before the first instance is simulated."""
-    check_engine_available(plan.settings.engine)
+    """All checks that must pass before the first instance is simulated (after the engine's
+    availability and the plan's preparation, ``plan.make_plan``)."""
     check_time_step(plan)

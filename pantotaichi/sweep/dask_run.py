@@ -1,10 +1,10 @@
 """Sweeps on a Dask cluster (docs/distributed.md): chunks as tasks, results back in order.
 
 The client walks the plan's blocks and chunks lazily (as the local runner does) and submits
-one task per chunk: the chunk's specs, its block's parameter set, the line length of the
-block and the run settings — all small, picklable values. A worker builds the chunk's model
-and simulates it with the same code as a local sweep (:func:`simulate_chunk`); Taichi is
-initialised once per worker process (``engines.taichi_engine.init_backend`` keeps its state
+one task per chunk: the chunk's specs, the line length of its block and the block's prepared
+ensemble setup (parameter set, settings, step plan) — all small, picklable values. A worker
+builds the chunk's model and simulates it through the same ensemble runner as a local sweep
+(:func:`simulate_chunk`); Taichi is initialised once per worker process (``engines.taichi_engine.init_backend`` keeps its state
 per process). Results come back to the client, which writes them **in instance order** to
 the same sinks (CSV, JSON, MCAP) as a local sweep; at most ``window`` chunks are in flight,
 so the client's memory is bounded by the window.
@@ -22,18 +22,16 @@ import time
 from dataclasses import dataclass, field
 from typing import Optional
 
-from ..engines import simulate
-from ..ensemble import chunks
-from ..model import build_model
+from ..ensemble import built_chunks, chunks, iter_ensemble
 from .checks import sweep_line_spans
 from .run import SweepOutcome, block_extra, chunk_rows, ensemble_setup, record_chunk, steps_per_instance
 
 
-def simulate_chunk(settings, params, specs, n_spans: int, archived: bool):
-    """One chunk on a worker: (resolved specs, results), by the local sweep's own setup."""
-    setup = ensemble_setup(settings, params, archived)
-    model = build_model(specs, params, setup.variant, setup.elements_per_span, setup.timeline, n_spans=n_spans)
-    return model.specs, simulate(model, engine=setup.engine, config=setup.config)
+def simulate_chunk(setup, specs, n_spans: int):
+    """One chunk on a worker, through the ensemble runner with the local sweep's own prepared
+    setup: (resolved specs, results)."""
+    ((_, model, results),) = iter_ensemble(setup, built_chunks(setup, specs, n_spans))
+    return model.specs, results
 
 
 @dataclass
@@ -98,10 +96,10 @@ class DaskExecutor:
             for block in plan.blocks():
                 extra = block_extra(plan, block)
                 spans = sweep_line_spans(plan, block.params)
+                setup = ensemble_setup(plan, block.params, archive is not None)
                 for first, specs in chunks(plan.iter_specs(), plan.settings.chunk_size):
                     keys = list(range(block.first + first, block.first + first + len(specs)))
-                    fut = self.client.submit(simulate_chunk, plan.settings, block.params, specs, spans,
-                                             archive is not None, pure=False, retries=2)
+                    fut = self.client.submit(simulate_chunk, setup, specs, spans, pure=False, retries=2)
                     pending.append((block, keys, extra, fut))
                     while len(pending) >= window:
                         finish_one()

@@ -14,39 +14,49 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Iterator
 
-from ..config import BACKENDS, PRECISIONS, EngineConfig
-from ..engines import ENGINES
+from ..config import AUTO_DT, SWEEP_CHUNK_SIZE, EngineConfig, parse_dt
 from ..inputs import check_name, parse_number, read_toml
 from ..model import VARIANTS, InstanceSpec, Timeline
 from ..params import KMH, EffectiveParams, Parameters, apply_overrides, flat_overrides, record
 from ..params import load as load_params
-from .checks import check_plan
+from .checks import check_engine_available, check_plan
 from .grammar import (axis_from_toml, axis_kind, check_axis, is_shared, parse_assignment, parse_axis,
                       parse_param_override, spec_kwargs)
 
 
 EXECUTORS = ("local", "dask")
+SWEEP_ENGINE = EngineConfig(chunk_size=SWEEP_CHUNK_SIZE, snapshot_every=0, keep_histories=False)
+"""A sweep's engine settings: indices only, no beam snapshots (memory per chunk)."""
+ENGINE_SETTINGS = ("dt", "tolerance", "precision", "backend", "chunk_size")
+"""The :class:`~pantotaichi.config.EngineConfig` fields a sweep's options and ``[run]`` table set."""
 
 
 @dataclass(frozen=True)
 class RunSettings:
-    """Solver and protocol settings of a sweep (CLI options or the TOML ``[run]`` table)."""
+    """Solver and protocol settings of a sweep (CLI options or the TOML ``[run]`` table).
+
+    The engine's settings are one :class:`~pantotaichi.config.EngineConfig` (``config``: dt or
+    ``"auto"``, its tolerance, precision, backend, chunk size), checked when it is made; the
+    rest is the sweep's protocol, mesh and executor.
+    """
 
     engine: str = "taichi"
-    backend: str = "cpu"
-    precision: str = "f64"
-    dt: float = 1e-4                 # time step [s]
-    dt_auto: bool = False            # choose dt by accuracy (engines.autodt): ``--dt auto``
-    tolerance: float = 1e-3          # relative index error allowed by dt_auto
+    config: EngineConfig = SWEEP_ENGINE
     t_end: float = 5.0               # end of the run [s]
     window_start: float | None = None  # statistics window start [s]; None: min(3.2, mid-run)
     start: str = "static"            # "static" | "raise" (Timeline.start)
     elements_per_span: int = 4
     variant: str = "multibody"
-    chunk_size: int = 256            # instances per build_model + simulate call
     executor: str = "local"          # "local" | "dask" (docs/distributed.md)
     scheduler: str | None = None     # Dask scheduler address; None: a LocalCluster here
     workers: int = 2                 # LocalCluster worker processes
+
+    # the engine settings, read through (they live in ``config``)
+    dt = property(lambda self: self.config.dt, doc="time step [s] (or 'auto' before the plan chose it)")
+    tolerance = property(lambda self: self.config.tolerance, doc="relative index error allowed by dt auto")
+    precision = property(lambda self: self.config.precision)
+    backend = property(lambda self: self.config.backend)
+    chunk_size = property(lambda self: self.config.chunk_size, doc="instances per build_model + simulate call")
 
     def timeline(self) -> Timeline:
         """The run protocol; a default window start that fits short runs (docs/cli.md)."""
@@ -63,27 +73,17 @@ class RunSettings:
         default) are streamed to an MCAP archive, whose done mark checks the sample count
         against the result's histories, so the chunk keeps them until it is marked done.
         """
-        return EngineConfig(dt=self.dt, precision=self.precision, backend=self.backend,
-                            snapshot_every=EngineConfig.snapshot_every if archived else 0,
-                            keep_histories=archived)
+        if not archived:
+            return self.config
+        return replace(self.config, snapshot_every=EngineConfig().snapshot_every, keep_histories=True)
 
     def validate(self) -> None:
-        """One-line ``ValueError`` for a bad setting."""
-        check_name(self.engine, ENGINES, "engine")
-        check_name(self.backend, BACKENDS, "backend")
-        check_name(self.precision, PRECISIONS, "precision")
+        """One-line ``ValueError`` for a bad setting (the engine settings were checked when made)."""
+        self.config.check_engine(self.engine)
         check_name(self.variant, VARIANTS, "variant")
-        if self.precision == "f32" and self.engine != "taichi":
-            raise ValueError(f"precision f32 needs the taichi engine; {self.engine} runs in f64")
-        if not (self.dt > 0 and math.isfinite(self.dt)):
-            raise ValueError(f"dt must be > 0 s, got {self.dt:g}")
         if self.elements_per_span < 1:
             raise ValueError(f"elements_per_span must be ≥ 1, got {self.elements_per_span}")
-        if self.chunk_size < 1:
-            raise ValueError(f"chunk_size must be ≥ 1, got {self.chunk_size}")
         check_name(self.executor, EXECUTORS, "executor")
-        if not 0 < self.tolerance < 1:
-            raise ValueError(f"tolerance must be in (0, 1), got {self.tolerance:g}")
         if self.workers < 1:
             raise ValueError(f"workers must be ≥ 1, got {self.workers}")
         tl = self.timeline()
@@ -94,33 +94,50 @@ class RunSettings:
                              f"t_end = {tl.t_end:g} s)") from None
 
 
-_SETTING_TYPES = {f.name: f.type for f in fields(RunSettings)}
+_SETTING_TYPES = {"engine": "str", "backend": "str", "precision": "str", "dt": "float", "dt_auto": "bool",
+                  "tolerance": "float", "t_end": "float", "window_start": "float | None", "start": "str",
+                  "elements_per_span": "int", "variant": "str", "chunk_size": "int", "executor": "str",
+                  "scheduler": "str | None", "workers": "int"}
+"""Every run setting's name and type: :class:`RunSettings`' own fields and :data:`ENGINE_SETTINGS`
+(``dt_auto = true`` is the same as ``dt = "auto"``)."""
+
+
+def _parse_setting(key: str, value):
+    """One ``[run]`` / option value, typed by its setting (``dt`` also takes ``"auto"``)."""
+    kind = _SETTING_TYPES[key]
+    try:
+        if key == "dt":
+            return parse_dt(value, key)
+        if "bool" in kind:
+            return str(value).strip().lower() in ("1", "true", "yes")
+        if "int" in kind:
+            return parse_number(key, value, "int")
+        if "float" in kind:
+            return parse_number(key, value, "float")
+        return str(value).strip() if key in ("variant", "scheduler") else str(value).strip().lower()
+    except ValueError as exc:
+        raise ValueError(f"run setting {exc}") from None
+
+
+def parse_settings(mapping: dict) -> dict:
+    """Names checked and values typed; ``None`` values dropped (values are checked when merged)."""
+    out = {}
+    for key, value in mapping.items():
+        check_name(key, _SETTING_TYPES, "run setting")
+        if value is not None:
+            out[key] = _parse_setting(key, value)
+    if out.pop("dt_auto", False):
+        out["dt"] = AUTO_DT
+    return out
 
 
 def settings_from(mapping: dict, base: RunSettings | None = None) -> RunSettings:
     """``base`` updated by ``mapping`` (``None`` values are ignored; names checked)."""
     base = base or RunSettings()
-    kw = {}
-    for key, value in mapping.items():
-        check_name(key, _SETTING_TYPES, "run setting")
-        if value is None:
-            continue
-        if key == "dt" and str(value).strip().lower() == "auto":
-            kw["dt_auto"] = True
-            continue
-        kind = _SETTING_TYPES[key]
-        try:
-            if "bool" in kind:
-                kw[key] = str(value).strip().lower() in ("1", "true", "yes")
-            elif "int" in kind:
-                kw[key] = parse_number(key, value, "int")
-            elif "float" in kind:
-                kw[key] = parse_number(key, value, "float")
-            else:
-                kw[key] = str(value).strip() if key in ("variant", "scheduler") else str(value).strip().lower()
-        except ValueError as exc:
-            raise ValueError(f"run setting {exc}") from None
-    return replace(base, **kw)
+    kw = parse_settings(mapping)
+    engine_kw = {k: kw.pop(k) for k in ENGINE_SETTINGS if k in kw}
+    config = replace(base.config, **engine_kw) if engine_kw else base.config
+    return replace(base, config=config, **kw)
 
 
 @dataclass(frozen=True)
@@ -145,7 +162,7 @@ def load_sweep_file(path) -> SweepFile:
         if not isinstance(table, dict):
             raise ValueError(f"{path.name}: [{label}] must be a table")
     axes = {name: axis_from_toml(name, value) for name, value in sweep.items()}
-    settings_from(run)  # names and types checked now, values when merged with the CLI
+    parse_settings(run)  # names and types checked now, values when merged with the CLI
     return SweepFile(axes, dict(run), overrides)
 
 
@@ -170,6 +187,7 @@ class SweepPlan:
     settings: RunSettings = field(default_factory=RunSettings)
     effective: EffectiveParams = field(default_factory=EffectiveParams)
     dt_choice: dict | None = None    # what --dt auto chose and why (engines.autodt.StepChoice)
+    steps: object = None             # the step plan every chunk runs (engines.common.StepPlan; None: reference)
 
     @property
     def params(self) -> Parameters:
@@ -215,12 +233,17 @@ class SweepPlan:
         """JSON-ready description of the sweep (axes in user units, settings, parameters)."""
         units = {n: axis_kind(n)[1] for n in self.axes}
         return {"axes": {n: list(v) for n, v in self.axes.items()}, "units": units,
-                "n_instances": self.n_instances, "settings": _settings_dict(self.settings),
+                "n_instances": self.n_instances, "settings": self.settings_dict(),
                 "params": record(self.effective), "dt_choice": self.dt_choice}
 
-
-def _settings_dict(s: RunSettings) -> dict:
-    return {f.name: getattr(s, f.name) for f in fields(s)} | {"window_start": s.timeline().window_start}
+    def settings_dict(self) -> dict:
+        """The run settings as the sweep's outputs record them (flat, ``dt`` the step in use)."""
+        s = self.settings
+        values = {"dt_auto": self.dt_choice is not None or s.config.auto_dt}
+        values.update({k: getattr(s.config, k) for k in ENGINE_SETTINGS})
+        values.update({f.name: getattr(s, f.name) for f in fields(s) if f.name != "config"})
+        values["window_start"] = s.timeline().window_start
+        return {k: values[k] for k in _SETTING_TYPES}
 
 
 def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
@@ -247,7 +270,7 @@ def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
     for name, values in axes.items():
         check_axis(name, values)
     axes = {n: axes[n] for n in sorted(axes, key=lambda n: not is_shared(n))}
-    run = settings_from(settings or {}, settings_from(loaded.run))
+    run = settings_from(parse_settings(loaded.run) | parse_settings(settings or {}))
     run.validate()
     eff = params if isinstance(params, EffectiveParams) else load_params(params)
     if loaded.params:
@@ -259,20 +282,20 @@ def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
     if cli:
         eff = eff.with_overrides(cli, "--param")
     plan = SweepPlan(axes, run, eff)
-    if run.dt_auto and run.engine != "reference":
-        plan = choose_dt(plan)
+    check_engine_available(run.engine)
+    plan = prepare_plan(plan)
     check_plan(plan)
     return plan
 
 
-def choose_dt(plan) -> SweepPlan:
-    """``--dt auto``: the step :func:`~pantotaichi.engines.autodt.choose_time_step` picks on the
-    sweep's corner instances (of its first corner block), recorded in the plan."""
-    from ..engines.autodt import choose_time_step
+def prepare_plan(plan) -> SweepPlan:
+    """The sweep prepared by the ensemble runner (:func:`pantotaichi.ensemble.prepare`) once for
+    all its blocks: ``dt = "auto"`` chosen on the sweep's corner instances (of every corner
+    block, so every block runs with one step) and recorded, the step plan built."""
+    from ..ensemble import EnsembleSetup, prepare
     from .checks import corner_blocks, probe_model
     s = plan.settings
-    config = s.engine_config()
-    choices = [choose_time_step(probe_model(plan, b.params), s.engine, config, s.tolerance)
-               for b in corner_blocks(plan)]
-    best = min(choices, key=lambda c: c.dt)
-    return replace(plan, settings=replace(s, dt=best.dt), dt_choice=best.as_dict())
+    probes = [probe_model(plan, b.params) for b in corner_blocks(plan)] if s.config.auto_dt else []
+    run = prepare(EnsembleSetup(plan.params, s.variant, s.elements_per_span, s.timeline(), s.engine, s.config), probes)
+    choice = run.dt_choice.as_dict() if run.dt_choice is not None else None
+    return replace(plan, settings=replace(s, config=run.setup.config), dt_choice=choice, steps=run.plan)

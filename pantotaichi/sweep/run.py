@@ -12,8 +12,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-from ..engines.common import step_plan
-from ..ensemble import EnsembleSetup, built_chunks, iter_ensemble
+from ..ensemble import EnsembleSetup, Prepared, built_chunks, iter_ensemble
 from ..params import params_hash
 from .checks import sweep_line_spans
 from .sinks import result_row
@@ -39,16 +38,15 @@ class SweepOutcome:
 
 def steps_per_instance(plan) -> int:
     """Time steps each instance takes (the unit of progress); 1 for the reference path."""
-    if plan.settings.engine == "reference":
-        return 1
-    return step_plan(plan.settings.timeline(), plan.settings.dt).n_steps
+    return plan.steps.n_steps if plan.steps is not None else 1
 
 
-def ensemble_setup(s, params, archived: bool = False) -> EnsembleSetup:
-    """The ensemble runner's setup of a block with run settings ``s`` (``archived``: keep
-    histories for the archive)."""
-    config = s.engine_config(archived) if s.engine != "reference" else None
-    return EnsembleSetup(params, s.variant, s.elements_per_span, s.timeline(), s.engine, config, s.chunk_size)
+def ensemble_setup(plan, params, archived: bool = False) -> Prepared:
+    """The prepared ensemble of one block (parameter set ``params``) of ``plan``: its settings
+    and step plan are the plan's (``archived``: keep histories for the archive)."""
+    s = plan.settings
+    setup = EnsembleSetup(params, s.variant, s.elements_per_span, s.timeline(), s.engine, s.engine_config(archived))
+    return Prepared(setup, plan.steps)
 
 
 def block_extra(plan, block) -> dict:
@@ -64,23 +62,15 @@ def run_block(plan, block, progress=None, archive=None):
     """Run one block (one parameter set) chunk by chunk; yields the rows of each chunk.
 
     ``progress(first_key, n, done_steps)`` per block of engine steps; ``archive``: see
-    :func:`run_sweep`.
+    :func:`run_sweep` (fed by the ensemble runner, instance keys offset by the block's first).
     """
-    setup = ensemble_setup(plan.settings, block.params, archive is not None)
+    setup = ensemble_setup(plan, block.params, archive is not None)
     extra = block_extra(plan, block)
     tick = (lambda keys, done, total: progress(block.first + keys[0], len(keys), done)) if progress else None
-    live = None
-    if archive is not None:
-        def live(keys, model):
-            return archive.chunk_sink(model, [block.first + k for k in keys], extra=extra)
+    sink = archive.feed(block.first, extra) if archive is not None else None
     models = built_chunks(setup, plan.iter_specs(), sweep_line_spans(plan, block.params))
-    for keys, model, results in iter_ensemble(setup, models, progress=tick, live=live):
-        keys = [block.first + k for k in keys]
-        if archive is not None:
-            for key, r in zip(keys, results):
-                r.meta.update(instance=key, key=key)
-                archive.mark_done(key, r)
-        yield chunk_rows(block, keys, model.specs, results, extra)
+    for keys, model, results in iter_ensemble(setup, models, progress=tick, sink=sink):
+        yield chunk_rows(block, [block.first + k for k in keys], model.specs, results, extra)
 
 
 def chunk_rows(block, keys, specs, results, extra) -> list:

@@ -15,14 +15,14 @@ import tempfile
 
 from pathlib import Path
 
+from ..indices import INDEX_KEYS
 from ..io.jsondata import jsonable
 from ..io.paths import check_writable
 from ..params import KMH, to_toml
 
 SPEC_COLUMNS = ("speed_kmh", "scenario", "friction_seed", "height_seed", "l0", "lk", "kb", "cb",
                 "F0", "support_factor", "static_uplift")
-INDEX_COLUMNS = ("eta_phi", "eta_sigma", "eta_U", "max", "min", "mean", "std",
-                 "pearson_pitch_diff", "xcorr_max", "xcorr_lag")
+INDEX_COLUMNS = INDEX_KEYS + ("pearson_pitch_diff", "xcorr_max", "xcorr_lag")
 ROW_COLUMNS = ("instance",) + SPEC_COLUMNS + ("status",) + INDEX_COLUMNS + ("divergence", "params_hash")
 """CSV columns: units speed_kmh [km/h], l0 lk [m], kb [N/m], cb [N s/m], F0 static_uplift
 [N]; eta_phi [deg], eta_sigma max min mean std [N], eta_U [%], xcorr_lag [s]; then one
