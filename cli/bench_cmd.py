@@ -12,6 +12,7 @@ from .common import PARAMS, err_console, guarded, load_params, print_json
 
 @guarded
 def bench(
+    *,
     sizes: Optional[List[int]] = typer.Option(None, "--n", help="ensemble sizes (repeat); default 1 8 64 256 1024"),
     dt: float = typer.Option(1e-4, help="time step \\[s]"),
     duration: float = typer.Option(0.5, help="simulated running time per Taichi measurement \\[s]"),

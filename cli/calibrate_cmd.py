@@ -75,6 +75,7 @@ def _print_summary(result, files) -> None:
 @guarded
 def calibrate(
     targets: Path = typer.Argument(..., help="measured statistics: a TOML targets file (docs/calibration.md)"),
+    *,
     free: List[str] = typer.Option([], "--free", metavar="NAME=LO:HI[:log]",
                                    help="free parameter and its bounds [SI], e.g. line.wire_irregularity_rms=0:4e-3 "
                                         "or line.support_stiffness=6e4:6.7e7:log; repeatable (default: the file's "

@@ -94,6 +94,7 @@ def _with_progress(func):
 
 @guarded
 def run(
+    *,
     speed: List[float] = typer.Option([120.0], help="running speed \\[km/h]; repeat for several instances"),
     scenario: str = typer.Option("baseline", help="baseline | adverse (SPEC §3) | adverse components joined by +: "
                                                   "friction, heights, stiffness"),

@@ -149,7 +149,7 @@ def robustness(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = 
 
 @study_app.command("montecarlo")
 @guarded
-def montecarlo(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def montecarlo(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, r: Optional[str] = R_OPT,
                n: int = typer.Option(1000, "--n", min=2, help="number of friction/support realisations"),
                seed: int = typer.Option(2026, "--seed", help="master seed of the realisations"),
@@ -167,7 +167,7 @@ def montecarlo(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = 
 
 @study_app.command("scan")
 @guarded
-def scan(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def scan(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
          t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, r: Optional[str] = R_OPT,
          n: int = typer.Option(10000, "--n", min=2, help="number of designs in the ±30 % box"),
          method: str = typer.Option("sobol", "--method", help="sobol | grid"),
@@ -185,7 +185,7 @@ def scan(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
 
 @study_app.command("budget")
 @guarded
-def budget(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def budget(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
            t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
            speeds: str = typer.Option("80,120", "--speeds", help="operating speeds \\[km/h], comma-separated"),
            cases: str = typer.Option("baseline,adverse", "--cases", help="baseline and/or adverse"),
@@ -237,7 +237,7 @@ REPRODUCE_KEYS = ("table2", "table3", "table4", "table5", "table7", "table8", "s
 
 
 @guarded
-def reproduce(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def reproduce(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
               out: Path = typer.Option(Path("reproduction"), "--out", help="report folder"),
               figures: bool = typer.Option(True, "--figures/--no-figures", help="draw the PNG figures"),

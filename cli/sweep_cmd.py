@@ -110,6 +110,7 @@ def _fmt(value) -> str:
 
 @guarded
 def sweep(
+    *,
     set_: List[str] = typer.Option([], "--set", "-s", metavar="NAME=SPEC",
                                    help="sweep axis: NAME=START:STOP:NUM (grid, NUM points) or NAME=v1,v2 (list); "
                                         "repeatable; speed in km/h; NAME is a per-instance parameter (speed, kb, "

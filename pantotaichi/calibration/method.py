@@ -85,7 +85,7 @@ def calibrate(setup, progress=None, log=None) -> CalibrationResult:
     for f, u in zip(free, best.u):
         if u <= 1e-9 or u >= 1 - 1e-9:
             say(f"{f.name}: the optimum lies on the {'lower' if u <= 1e-9 else 'upper'} bound; widen the bounds")
-    return CalibrationResult.assemble(setup, ev, start, scan, search, best, profiles, time.perf_counter() - t0)
+    return CalibrationResult.assemble(setup, ev, start, scan, search, best, profiles, wall_s=time.perf_counter() - t0)
 
 
 def _refine(setup, ev: Evaluator, best):

@@ -36,7 +36,7 @@ class CalibrationResult:
     params: EffectiveParams       # the calibrated parameter set
 
     @classmethod
-    def assemble(cls, setup, ev, start, scan, search, best, profiles, wall_s) -> "CalibrationResult":
+    def assemble(cls, setup, ev, start, scan, search, best, profiles, *, wall_s: float) -> "CalibrationResult":
         where = f"calibrate {setup.targets.source or 'targets'}"
         label = f"{setup.start.label} calibrated on {setup.targets.name or setup.targets.source or 'a line test'}"
         params = setup.start.with_overrides(overrides(setup.free, best.values, setup.start.params), where, label)

@@ -39,7 +39,7 @@ def step_plan(timeline, dt: float) -> StepPlan:
 
 
 def build_results(model, plan: StepPlan, rec: dict, snaps: np.ndarray, snap_every: int,
-                  status: np.ndarray, reasons: list, meta: dict, extended: bool = False,
+                  status: np.ndarray, reasons: list, meta: dict, *, extended: bool = False,
                   keep_histories: bool = True) -> list:
     """Result objects from recorded arrays: rec[ch] (N, n_t, ...), snaps (N, n_snap, n_nodes).
 

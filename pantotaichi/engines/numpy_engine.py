@@ -124,5 +124,5 @@ def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool 
     snap_arr = np.stack(snaps, axis=1) if snaps is not None else None
     meta = {"engine": "numpy", "backend": "numpy", "dt": dt, "precision": "f64", "wall_s": wall,
             "compile_s": 0.0, "n_instances": n, "scheme": "imex-heun-trapezoidal", "order": 2}
-    return build_results(model, plan, arrays, snap_arr, config.snapshot_every, dead, reasons, meta, extended,
-                         config.keep_histories)
+    return build_results(model, plan, arrays, snap_arr, config.snapshot_every, dead, reasons, meta,
+                         extended=extended, keep_histories=config.keep_histories)

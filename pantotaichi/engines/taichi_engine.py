@@ -275,8 +275,8 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
             "wall_s": run["wall_s"], "cpu_s": run["cpu_s"], "compile_s": compile_s, "n_instances": model.n_instances,
             "layout": "lanes" if lanes > 1 else "scalar", "lanes": lanes, "n_slots": len(slots.slots),
             "scheme": "imex-heun-trapezoidal", "order": 2}
-    return build_results(model, plan, run["rec"], run["snaps"], snap_every, dead > 0, reasons, meta, extended,
-                         config.keep_histories)
+    return build_results(model, plan, run["rec"], run["snaps"], snap_every, dead > 0, reasons, meta,
+                         extended=extended, keep_histories=config.keep_histories)
 
 
 def _run_launches(model, plan, kern, args, slots, stride, per_launch, snap_every, progress, on_chunk) -> dict:

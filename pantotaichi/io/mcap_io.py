@@ -103,12 +103,13 @@ class ArchiveWriter:
         self._tmp = partial_path(self.path)
         self._file = open(self._tmp, "wb")
         try:
-            self._start(params, variant, timeline, engine, config, elements_per_span, n_planned, extra)
+            self._start(params, variant, timeline, engine, config, elements_per_span=elements_per_span,
+                        n_planned=n_planned, extra=extra)
         except BaseException:
             self.abort()
             raise
 
-    def _start(self, params, variant, timeline, engine, config, elements_per_span, n_planned, extra):
+    def _start(self, params, variant, timeline, engine, config, *, elements_per_span, n_planned, extra):
         """MCAP header and the ``pantotaichi`` metadata record (JSON values)."""
         # 256 KiB chunks: a truncated file loses at most one chunk of (compressed) data
         self._mcap = Writer(self._file, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD)
