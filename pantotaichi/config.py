@@ -20,7 +20,10 @@ from .params import Range
 
 ENGINES = ("taichi", "numpy", "reference")
 """The engines behind ``engines.simulate`` (docs/scheme.md)."""
-BACKENDS = ("cpu", "gpu", "cuda", "vulkan", "auto")
+BACKEND_ARCHS = {"cpu": ("cpu",), "gpu": ("cuda", "vulkan", "cpu"), "cuda": ("cuda", "cpu"),
+                 "vulkan": ("vulkan", "cpu"), "auto": ("cuda", "vulkan", "cpu")}
+"""Taichi backends → the Taichi archs tried in turn (``ti.init(arch=[...], enable_fallback=True)``)."""
+BACKENDS = tuple(BACKEND_ARCHS)
 """Taichi backends; every one but ``cpu`` falls back to the CPU when no device is usable."""
 PRECISIONS = ("f64", "f32")
 PRECISION_ENGINES = {"f64": ENGINES, "f32": ("taichi",)}

@@ -210,7 +210,9 @@ def run_model(setup, model, *, finished: Optional[dict] = None, sink=None, progr
     live = (lambda keys, sub: on_chunk) if on_chunk is not None else None
     for keys, _, batch in iter_ensemble(run, subset_chunks(model, todo, run.setup.chunk_size), progress=tick,
                                         live=live, sink=sink, extended=extended):
-        results.update(zip(keys, batch))
+        for key, r in zip(keys, batch):
+            r.meta["instance"] = key          # the model's instance, whichever batch ran it
+            results[key] = r
     return [results[i] for i in range(model.n_instances)]
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 import os
 import platform
 
+from .config import ENGINES
+
 
 def system_info() -> dict:
     from importlib.metadata import PackageNotFoundError, version
@@ -17,7 +19,7 @@ def system_info() -> dict:
             "backends": available_backends(),
             "machine": f"{platform.machine()} {_cpu_model()}".strip(),
             "cpu_count": os.cpu_count(), "platform": platform.platform(),
-            "engines": ["taichi", "numpy", "reference"], "packages": vers}
+            "engines": list(ENGINES), "packages": vers}
 
 
 def available_backends() -> list:

@@ -20,7 +20,7 @@ import numpy as np
 from scipy.linalg import cholesky_banded
 
 from ..model import dynamics
-from ..config import LAYOUTS, EngineConfig
+from ..config import BACKEND_ARCHS, LAYOUTS, PRECISIONS, EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
 from . import lanecache
 from .divergence import reason
@@ -43,18 +43,17 @@ LAYOUT_ENV = "PANTOTAICHI_LAYOUT"
 def init_backend(backend: str = "cpu", precision: str = "f64") -> str:
     """Initialise Taichi once per (backend, precision); returns the arch name in use."""
     import taichi as ti
-    if precision not in ("f64", "f32"):
+    if precision not in PRECISIONS:
         raise ValueError(f"precision must be 'f64' or 'f32', got {precision!r}")
-    archs = {"cpu": [ti.cpu], "gpu": [ti.cuda, ti.vulkan, ti.cpu], "cuda": [ti.cuda, ti.cpu],
-             "vulkan": [ti.vulkan, ti.cpu], "auto": [ti.cuda, ti.vulkan, ti.cpu]}
-    if backend not in archs:
-        raise ValueError(f"unknown backend {backend!r}; choose from {sorted(archs)}")
+    if backend not in BACKEND_ARCHS:
+        raise ValueError(f"unknown backend {backend!r}; choose from {sorted(BACKEND_ARCHS)}")
+    archs = [getattr(ti, a) for a in BACKEND_ARCHS[backend]]   # tried in turn (enable_fallback)
     key = (backend, precision)
     if _STATE["key"] == key:
         return _STATE["arch"]
     fp = ti.f64 if precision == "f64" else ti.f32
     with contextlib.redirect_stdout(sys.stderr):      # ti.init prints "Starting on arch=..."
-        ti.init(arch=archs[backend], default_fp=fp, enable_fallback=True, offline_cache=True,
+        ti.init(arch=archs, default_fp=fp, enable_fallback=True, offline_cache=True,
                 log_level=ti.WARN, fast_math=FAST_MATH)
     arch = ti.lang.impl.current_cfg().arch.name
     if precision == "f64" and arch == "metal":
