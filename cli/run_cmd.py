@@ -12,6 +12,7 @@ from rich.table import Table
 from rich.text import Text
 
 from pantotaichi.config import BACKENDS, PRECISIONS
+from pantotaichi.indices import PRIMARY_KEYS
 from pantotaichi.params import KMH
 
 from .common import PARAMS, err_console, guarded, interrupt_exit_code, load_params, print_json
@@ -65,7 +66,7 @@ def print_indices(results, title: str) -> None:
         ind, spec = r.indices, r.meta.get("spec", {})
         t.add_row(str(r.meta.get("key", r.meta.get("instance", ""))), f"{spec.get('speed', float('nan')) / KMH:.1f}",
                   str(spec.get("scenario", "")), r.status,
-                  *(f"{ind.get(k, float('nan')):.4g}" for k in ("eta_phi", "eta_sigma", "eta_U", "mean")))
+                  *(f"{ind.get(k, float('nan')):.4g}" for k in PRIMARY_KEYS + ("mean",)))
     Console().print(t)
 
 

@@ -12,6 +12,8 @@ from typing import Optional
 
 import typer
 
+from pantotaichi.indices import PRIMARY_KEYS
+
 from .common import PARAMS, err_console, guarded, load_params, print_json
 
 study_app = typer.Typer(no_args_is_help=True, add_completion=False,
@@ -107,7 +109,7 @@ def sensitivity(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] =
     out = run_sensitivity(_config(engine, quick, dt, t_end, params_spec), include_f0=not no_f0)
     data = {k: v for k, v in out.items() if k != "cases"}
     _emit(data, json_out, lambda d: [f"{p}: trends " + "  ".join(f"{k} {d['trend'][p][k]:+.3f}"
-                                                                 for k in ("eta_phi", "eta_sigma", "eta_U"))
+                                                                 for k in PRIMARY_KEYS)
                                      for p in d["params"]] +
           [f"ranking {k}: {' > '.join(v)}" for k, v in d["ranking"].items()])
 
