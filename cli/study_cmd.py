@@ -12,6 +12,8 @@ from typing import Optional
 
 import typer
 
+from pantotaichi.indices import PRIMARY_KEYS
+
 from .common import PARAMS, err_console, guarded, load_params, print_json
 
 study_app = typer.Typer(no_args_is_help=True, add_completion=False,
@@ -107,7 +109,7 @@ def sensitivity(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] =
     out = run_sensitivity(_config(engine, quick, dt, t_end, params_spec), include_f0=not no_f0)
     data = {k: v for k, v in out.items() if k != "cases"}
     _emit(data, json_out, lambda d: [f"{p}: trends " + "  ".join(f"{k} {d['trend'][p][k]:+.3f}"
-                                                                 for k in ("eta_phi", "eta_sigma", "eta_U"))
+                                                                 for k in PRIMARY_KEYS)
                                      for p in d["params"]] +
           [f"ranking {k}: {' > '.join(v)}" for k, v in d["ranking"].items()])
 
@@ -149,7 +151,7 @@ def robustness(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = 
 
 @study_app.command("montecarlo")
 @guarded
-def montecarlo(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def montecarlo(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, r: Optional[str] = R_OPT,
                n: int = typer.Option(1000, "--n", min=2, help="number of friction/support realisations"),
                seed: int = typer.Option(2026, "--seed", help="master seed of the realisations"),
@@ -167,7 +169,7 @@ def montecarlo(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = 
 
 @study_app.command("scan")
 @guarded
-def scan(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def scan(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
          t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, r: Optional[str] = R_OPT,
          n: int = typer.Option(10000, "--n", min=2, help="number of designs in the ±30 % box"),
          method: str = typer.Option("sobol", "--method", help="sobol | grid"),
@@ -185,7 +187,7 @@ def scan(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
 
 @study_app.command("budget")
 @guarded
-def budget(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def budget(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
            t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
            speeds: str = typer.Option("80,120", "--speeds", help="operating speeds \\[km/h], comma-separated"),
            cases: str = typer.Option("baseline,adverse", "--cases", help="baseline and/or adverse"),
@@ -237,7 +239,7 @@ REPRODUCE_KEYS = ("table2", "table3", "table4", "table5", "table7", "table8", "s
 
 
 @guarded
-def reproduce(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def reproduce(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
               out: Path = typer.Option(Path("reproduction"), "--out", help="report folder"),
               figures: bool = typer.Option(True, "--figures/--no-figures", help="draw the PNG figures"),

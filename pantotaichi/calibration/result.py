@@ -36,7 +36,7 @@ class CalibrationResult:
     params: EffectiveParams       # the calibrated parameter set
 
     @classmethod
-    def assemble(cls, setup, ev, start, scan, search, best, profiles, wall_s) -> "CalibrationResult":
+    def assemble(cls, setup, ev, start, scan, search, best, profiles, *, wall_s: float) -> "CalibrationResult":
         where = f"calibrate {setup.targets.source or 'targets'}"
         label = f"{setup.start.label} calibrated on {setup.targets.name or setup.targets.source or 'a line test'}"
         params = setup.start.with_overrides(overrides(setup.free, best.values, setup.start.params), where, label)
@@ -133,9 +133,10 @@ def _engine_dict(s) -> dict:
     cfg = s.engine_config()
     out = {"engine": s.engine, "variant": s.variant, "elements_per_span": s.elements_per_span,
            "chunk_size": s.chunk_size}
-    for key in ("dt", "precision", "backend", "rtol", "atol", "max_step"):
-        if hasattr(cfg, key):
-            out[key] = getattr(cfg, key)
+    if s.engine == "reference":
+        out.update({k: getattr(cfg.reference, k) for k in ("rtol", "atol", "max_step")})
+    else:
+        out.update({k: getattr(cfg, k) for k in ("dt", "precision", "backend")})
     return out
 
 

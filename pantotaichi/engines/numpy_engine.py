@@ -78,14 +78,14 @@ def imex_step(model, solver, state: State, t: float, dt: float) -> tuple[State, 
 
 
 def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool = False,
-                   progress=None, on_chunk=None) -> list:
+                   progress=None, on_chunk=None, plan=None) -> list:
     """Advance all instances of ``model`` together; returns a list of :class:`Result`.
 
     ``progress(done_steps, total_steps)`` and ``on_chunk(chunk)`` are called after every
     ``config.steps_per_launch`` steps (see :func:`pantotaichi.engines.common.ChunkEmitter`).
     """
     config = config or EngineConfig()
-    plan = step_plan(model.timeline, config.dt)
+    plan = plan or step_plan(model.timeline, config.dt)   # engines.simulate builds it once
     dt, n = plan.dt, model.n_instances
     solver = BeamSolver(model, dt)
     state = State.at_rest(model.q_start, model.qc_start)
@@ -129,5 +129,5 @@ def simulate_numpy(model, config: EngineConfig | None = None, *, extended: bool 
     snap_arr = np.stack(snaps, axis=1) if snaps is not None else None
     meta = {"engine": "numpy", "backend": "numpy", "dt": dt, "precision": "f64", "wall_s": wall,
             "compile_s": 0.0, "n_instances": n, "scheme": "imex-heun-trapezoidal", "order": 2}
-    return build_results(model, plan, arrays, snap_arr, config.snapshot_every, dead, reasons, meta, extended,
-                         config.keep_histories)
+    return build_results(model, plan, arrays, snap_arr, config.snapshot_every, dead, reasons, meta,
+                         extended=extended, keep_histories=config.keep_histories)

@@ -21,7 +21,7 @@ from scipy.linalg import cholesky_banded
 
 from ..model import dynamics
 from ..model.state import State
-from ..config import LAYOUTS, EngineConfig
+from ..config import BACKEND_ARCHS, LAYOUTS, PRECISIONS, EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
 from . import lanecache
 from .divergence import reason
@@ -44,18 +44,17 @@ LAYOUT_ENV = "PANTOTAICHI_LAYOUT"
 def init_backend(backend: str = "cpu", precision: str = "f64") -> str:
     """Initialise Taichi once per (backend, precision); returns the arch name in use."""
     import taichi as ti
-    if precision not in ("f64", "f32"):
+    if precision not in PRECISIONS:
         raise ValueError(f"precision must be 'f64' or 'f32', got {precision!r}")
-    archs = {"cpu": [ti.cpu], "gpu": [ti.cuda, ti.vulkan, ti.cpu], "cuda": [ti.cuda, ti.cpu],
-             "vulkan": [ti.vulkan, ti.cpu], "auto": [ti.cuda, ti.vulkan, ti.cpu]}
-    if backend not in archs:
-        raise ValueError(f"unknown backend {backend!r}; choose from {sorted(archs)}")
+    if backend not in BACKEND_ARCHS:
+        raise ValueError(f"unknown backend {backend!r}; choose from {sorted(BACKEND_ARCHS)}")
+    archs = [getattr(ti, a) for a in BACKEND_ARCHS[backend]]   # tried in turn (enable_fallback)
     key = (backend, precision)
     if _STATE["key"] == key:
         return _STATE["arch"]
     fp = ti.f64 if precision == "f64" else ti.f32
     with contextlib.redirect_stdout(sys.stderr):      # ti.init prints "Starting on arch=..."
-        ti.init(arch=archs[backend], default_fp=fp, enable_fallback=True, offline_cache=True,
+        ti.init(arch=archs, default_fp=fp, enable_fallback=True, offline_cache=True,
                 log_level=ti.WARN, fast_math=FAST_MATH)
     arch = ti.lang.impl.current_cfg().arch.name
     if precision == "f64" and arch == "metal":
@@ -238,12 +237,12 @@ def evaluate_states(model, t: float, state, config: EngineConfig | None = None) 
 
 
 def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool = False,
-                    progress=None, on_chunk=None, order=None) -> list:
+                    progress=None, on_chunk=None, order=None, plan=None) -> list:
     """Advance all instances in Taichi kernels; returns a list of :class:`Result`
     (``order``: instances into chosen lanes, :class:`LaneSlots`; tests only)."""
     import taichi as ti
     config = config or EngineConfig()
-    plan = step_plan(model.timeline, config.dt)
+    plan = plan or step_plan(model.timeline, config.dt)   # engines.simulate builds it once
     arch = init_backend(config.backend, config.precision)
     consts = _constants(model, config)
     lanes = layout_lanes(config, model.n_instances, arch, model.n_instances * plan.n_steps, consts)
@@ -268,8 +267,8 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
             "wall_s": run["wall_s"], "cpu_s": run["cpu_s"], "compile_s": compile_s, "n_instances": model.n_instances,
             "layout": "lanes" if lanes > 1 else "scalar", "lanes": lanes, "n_slots": len(slots.slots),
             "scheme": "imex-heun-trapezoidal", "order": 2}
-    return build_results(model, plan, run["rec"], run["snaps"], snap_every, dead > 0, reasons, meta, extended,
-                         config.keep_histories)
+    return build_results(model, plan, run["rec"], run["snaps"], snap_every, dead > 0, reasons, meta,
+                         extended=extended, keep_histories=config.keep_histories)
 
 
 def _run_launches(model, plan, kern, args, slots, stride, per_launch, snap_every, progress, on_chunk) -> dict:
