@@ -233,7 +233,8 @@ def _write(path: Optional[Path], obj) -> None:
 
 
 REPRODUCE_KEYS = ("table2", "table3", "table4", "table5", "table7", "table8", "sensitivity_ranking", "config",
-                  "step_wall_s", "wall_s", "report", "params", "directions", "budget", "spare_length")
+                  "step_wall_s", "wall_s", "report", "params", "directions", "budget", "spare_length",
+                  "table1", "seeds", "bands")
 
 
 @guarded
@@ -241,11 +242,13 @@ def reproduce(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = D
               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
               out: Path = typer.Option(Path("reproduction"), "--out", help="report folder"),
               figures: bool = typer.Option(True, "--figures/--no-figures", help="draw the PNG figures"),
-              budget: bool = typer.Option(True, "--budget/--no-budget", help="also the fluctuation budget and run-in")):
+              budget: bool = typer.Option(True, "--budget/--no-budget", help="also the fluctuation budget and run-in"),
+              seeds: int = typer.Option(16, "--seeds", min=1,
+                                        help="realisations of the random inputs each statement is judged on (1: seed 2026 only)")):
     """Every study of the paper end to end; writes OUT/report.md, summary.json, figures."""
     from pantotaichi.studies.reproduce import reproduce as run
     summary = run(_config(engine, quick, dt, t_end, params_spec), out_dir=out, figures=figures, log=_log,
-                  budget=budget)
+                  budget=budget, seeds=seeds)
     data = {k: summary[k] for k in REPRODUCE_KEYS if k in summary}
     data["table6"] = summary["table6"]["summary"]
     _emit(data, json_out, lambda d: [f"report: {d['report']}", f"wall: {d['wall_s']:.1f} s"])

@@ -22,11 +22,22 @@ def test_reproduce_quick_writes_report_and_summary(tmp_path, monkeypatch):
     # so the whole pipeline (≈ 16 launches) fits in well under a minute
     monkeypatch.setattr(runner, "QUICK_TIMELINE", Timeline(t_end=3.1, window_start=3.0))
     out = tmp_path / "rep"
-    res = CliRunner().invoke(app, ["reproduce", "--engine", "numpy", "--quick", "--json", "--out", str(out)])
+    res = CliRunner().invoke(app, ["reproduce", "--engine", "numpy", "--quick", "--seeds", "2", "--json",
+                                   "--out", str(out)])
     assert res.exit_code == 0, res.output
     data = json.loads(res.stdout)
-    for key in ("table2", "table4", "table5", "table8", "sensitivity_ranking", "wall_s"):
+    for key in ("table1", "table2", "table4", "table5", "table8", "sensitivity_ranking", "wall_s", "bands", "seeds"):
         assert key in data
+    # issue 18: two realisations, every statement with a median, a band and a verdict
+    d = data["directions"]
+    assert data["seeds"]["n"] == 2 and d["seeds"] == 2
+    assert d["held"] + d["contradicted"] + d["unresolved"] == d["total"] == len(d["statements"]) > 28
+    for s in d["statements"]:
+        assert s["verdict"] in ("holds", "contradicted", "unresolved") and s["seeds"] in (0, 1, 2)
+        assert len(s["band"]) == 2 and len(s["values"]) == 2
+    assert {s["seeds"] for s in d["statements"]} == {1, 2}     # the search and Table 3: reference only
+    assert data["bands"]["table2"]["adverse"]["mean"]["n"] == 2
+    assert set(data["bands"]) >= {"table1", "table2", "table5", "table6", "table7", "table8"}
     assert set(data["table4"]["r"]) == {"l0", "lk", "kb", "cb"}
     assert all(abs(v) <= 0.30 + 1e-12 for v in data["table4"]["r"].values())
     assert sorted(data["sensitivity_ranking"]["eta_phi"]) == ["cb", "kb", "l0", "lk"]
@@ -34,6 +45,7 @@ def test_reproduce_quick_writes_report_and_summary(tmp_path, monkeypatch):
         assert set(data["table2"][case]) == {"max", "min", "mean", "std"}
     report = (out / "report.md").read_text()
     assert "Table 2" in report and "Table 8" in report and "263.92" in report   # paper value beside ours
+    assert "Over 2 realisations (Table 2)" in report and "paper's percentile" in report
     assert len(list(out.glob("fig*.png"))) == 16
     # the search never ends above its start: J(r*) ≤ J(0) = 1
     opt = json.loads((out / "summary.json").read_text())["optimisation"]

@@ -33,25 +33,30 @@ def _summary(sign):
 def test_directions_flag_sign_changes():
     good = "\n".join(directions_md(_summary(+1)))
     bad = "\n".join(directions_md(_summary(-1)))
-    assert good.count("**no**") < bad.count("**no**")
-    assert "| optimisation lowers η_φ [deg] | yes |" in good
-    assert "| optimisation lowers η_φ [deg] | **no** |" in bad
-    assert "| r_lk has the paper's sign (-0.300) | yes |" in good
+    assert good.count("**contradicted**") < bad.count("**contradicted**")
+    assert "| optimisation lowers η_φ [deg] | L181 | holds |" in good
+    assert "| optimisation lowers η_φ [deg] | L181 | **contradicted** |" in bad
+    assert "| r_lk has the paper's sign (-0.300) | L180 | holds |" in good
 
 
 def test_directions_of_the_committed_report():
     """The 28 direction statements of the paper, counted on the committed report
-    (docs/report/summary.json, line-test preset): 22 hold; the six that fail are the ones
-    docs/studies.md names."""
+    (docs/report/summary.json, line-test preset, one realisation): 22 hold; the six that fail
+    are the ones docs/studies.md names."""
     import json
     from pathlib import Path
-    from pantotaichi.studies.directions import directions
+    from pantotaichi.studies.directions import directions_of_summary
     summary = json.loads((Path(__file__).resolve().parents[1] / "docs/report/summary.json").read_text())
-    d = directions(summary)
-    assert d["total"] == 28 and d["held"] == 22
-    failing = {s["text"] for s in d["statements"] if not s["holds"]}
+    d = directions_of_summary(summary)
+    first = d["statements"][:28]
+    assert d["seeds"] == 1 and sum(s["holds"] for s in first) == 22
+    assert all(s["verdict"] == ("holds" if s["holds"] else "contradicted") for s in first)
+    failing = {s["text"] for s in first if not s["holds"]}
     assert failing == {"adverse raises the max force", "kb ranks first for η_σ [N]", "kb ranks first for η_U [%]",
                        "trend of η_σ [N] in cb has sign -1", "trend of η_U [%] in cb has sign -1",
                        "r_cb has the paper's sign (+0.050)"}
+    # a summary written before issue 18 lacks the new statements' runs: they read unresolved
+    missing = [s for s in d["statements"][28:] if s["seeds"] == 0]
+    assert missing and all(s["verdict"] == "unresolved" for s in missing)
     adverse_std = d["statements"][0]
     assert adverse_std["text"] == "adverse raises the force std" and adverse_std["paper"] == pytest.approx(25.66, abs=0.01)

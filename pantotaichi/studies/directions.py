@@ -1,72 +1,91 @@
-"""The paper's 28 direction statements, checked against a reproduction summary.
+"""The paper's direction statements judged on a seed ensemble (issue 18; docs/fidelity.md).
 
-Each statement is a sign the paper reports (the adverse case raises the force std, the
-optimised design lowers the pitch, kb ranks first for η_σ, more cb lowers η_σ, ...). A
-statement *holds* when our number has the paper's sign; ``ours`` and ``paper`` give the two
-numbers (a change in %, a trend in %/%, a ranking, a change ratio) so a reader sees by how
-much. Used by the report (``report.directions_md``) and ``reproduce --json``.
+Every statement of :mod:`.claims` is evaluated once per realisation (``studies.realisations``);
+over the S realisations it gets the median, the 2.5–97.5 % band and a verdict
+(``studies.bands``: holds / contradicted / unresolved). ``holds`` and ``ours`` keep their
+meaning from before issue 18 — the sign test and the number of the reference realisation
+(seeds 2026) — so a one-realisation run reads as before. Rankings also get
+``first_fraction``, the share of realisations in which each factor ranks first.
 """
 from __future__ import annotations
 
-from . import paper_data as pd
-from .objective import INDEX_KEYS
+import math
 
-NAMES = {"eta_phi": "η_φ [deg]", "eta_sigma": "η_σ [N]", "eta_U": "η_U [%]"}
+from . import bands
+from .claims import NAMES, Statement, statements
+from .runner import DESIGN_VARS
 
-
-def _pct(new, old) -> float:
-    return 100.0 * (new - old) / abs(old)
-
-
-def _statement(text: str, holds: bool, ours, paper) -> dict:
-    return {"text": text, "holds": bool(holds), "ours": ours, "paper": paper}
+__all__ = ["NAMES", "directions", "directions_of_summary", "evaluate", "record_from_summary"]
 
 
-def _scenario(summary) -> list:
-    t2, p2 = summary["table2"], pd.TABLE2
-    out = []
-    for k, what in (("std", "force std"), ("max", "max force")):
-        ours = _pct(t2["adverse"][k], t2["baseline"][k])
-        out.append(_statement(f"adverse raises the {what}", ours > 0, ours, _pct(p2["adverse"][k], p2["baseline"][k])))
+def safe(fn, rec) -> float:
+    """``fn(rec)`` as a float, NaN where the record lacks what it needs (or it is not a number)."""
+    try:
+        v = fn(rec)
+    except (KeyError, TypeError, IndexError, AttributeError, ValueError, ZeroDivisionError):
+        return math.nan
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _holds(v: float, st: Statement) -> bool:
+    """The one-realisation sign test (the report's ``holds`` since issue 4)."""
+    if not math.isfinite(v):
+        return False
+    return v == st.threshold if st.sign == 0 else (v - st.threshold) * st.sign > 0
+
+
+def evaluate(st: Statement, records: list) -> dict:
+    """One statement over the realisations (``records[0]`` the reference)."""
+    values = [safe(st.value, r) for r in records]
+    lo, hi = bands.band(values)
+    ref = values[0]
+    shown = ref
+    if st.shown is not None:
+        try:
+            shown = st.shown(records[0])
+        except (KeyError, TypeError, IndexError, AttributeError):
+            shown = None
+    out = {"text": st.text, "holds": _holds(ref, st), "ours": shown, "paper": st.paper, "source": st.source,
+           "sign": st.sign, "threshold": st.threshold, **bands.judge(values, st.sign, st.threshold)}
+    if st.ranking is not None:
+        orders = []
+        for r in records:
+            try:
+                orders.append(list(st.ranking(r)))
+            except (KeyError, TypeError, AttributeError):
+                orders.append([])
+        out["first_fraction"] = bands.first_fractions(orders, DESIGN_VARS)
     return out
 
 
-def _optimisation(summary) -> list:
-    out = []
-    for k in INDEX_KEYS:
-        imp = summary["table5"]["improvement_pct"][k]
-        out.append(_statement(f"optimisation lowers {NAMES[k]}", imp > 0, imp, pd.TABLE5["improvement_pct"][k]))
-        for c in summary["table8"]:
-            ch = summary["table8"][c][k]["change_pct"]
-            out.append(_statement(f"{c}: optimised design lowers {NAMES[k]}", ch < 0, ch, pd.TABLE8[c][k][2]))
-    return out
+def directions(records: list) -> dict:
+    """Every statement over the realisations: ``statements`` and the totals per verdict
+    (``held``, ``contradicted``, ``unresolved``, ``total``), ``seeds`` = S."""
+    out = [evaluate(st, records) for st in statements()]
+    return {**bands.totals(s["verdict"] for s in out), "seeds": len(records), "statements": out}
 
 
-def _sensitivity(summary) -> list:
-    out = []
-    for k, p in pd.SENSITIVITY_RANKING.items():
-        first = summary["sensitivity_ranking"][k][0]
-        out.append(_statement(f"{p} ranks first for {NAMES[k]}", first == p, first, p))
-    for (p, k), sign in pd.SENSITIVITY_SIGNS.items():
-        trend = summary["sensitivity"]["trend"][p][k]
-        out.append(_statement(f"trend of {NAMES[k]} in {p} has sign {sign:+d}", trend * sign > 0, trend, sign))
-    return out
+def record_from_summary(summary: dict) -> dict:
+    """The reference realisation's record rebuilt from a summary written before issue 18
+    (no ``realisations`` key); what such a summary lacks reads NaN."""
+    t5 = summary["table5"]
+
+    def side(which):
+        d = {**t5.get(which, {}), **t5.get(f"force_{which}", {})}
+        d.update({k: t5.get(f"{k}_{which}") for k in ("pearson_pitch_diff", "xcorr_max", "xcorr_lag")})
+        return d
+    return {"response": summary["table2"], "sensitivity": summary["sensitivity"],
+            "table5": {"before": side("before"), "after": side("after"), "improvement_pct": t5["improvement_pct"]},
+            "table7": summary.get("table7") or {}, "table8": summary["table8"], "table4": summary["table4"],
+            "table3": summary.get("table3")}
 
 
-def _design(summary) -> list:
-    out = []
-    pear = summary["table5"].get("pearson_pitch_diff_before")
-    if pear is not None:
-        out.append(_statement("φ4 and F1 − F2 anti-correlated before optimisation (Pearson < 0)", pear < 0, pear,
-                              pd.TABLE5["pearson_before"]))
-    for k, paper_r in pd.TABLE4["r"].items():
-        ours = summary["table4"]["r"][k]
-        same = (ours == 0 and paper_r == 0) or ours * paper_r > 0
-        out.append(_statement(f"r_{k} has the paper's sign ({paper_r:+.3f})", same, ours, paper_r))
-    return out
-
-
-def directions(summary: dict) -> dict:
-    """``{"held": n, "total": 28, "statements": [{"text", "holds", "ours", "paper"}, ...]}``."""
-    statements = _scenario(summary) + _optimisation(summary) + _sensitivity(summary) + _design(summary)
-    return {"held": sum(s["holds"] for s in statements), "total": len(statements), "statements": statements}
+def directions_of_summary(summary: dict) -> dict:
+    """The directions of a reproduction summary (its realisations, or an old single one)."""
+    if summary.get("directions") and "verdict" in summary["directions"]["statements"][0]:
+        return summary["directions"]
+    records = summary.get("realisations") or [record_from_summary(summary)]
+    return directions(records)

@@ -59,3 +59,9 @@ SENSITIVITY_SIGNS = {  # §4.1 / Figs 8–10 text: sign of the effect of a posit
     ("kb", "eta_phi"): +1, ("kb", "eta_sigma"): +1, ("kb", "eta_U"): +1,  # "increasing kb ... all three"
     ("cb", "eta_sigma"): -1, ("cb", "eta_U"): -1,
 }
+SENSITIVITY_SIGNS_MORE = {  # issue 18 item 3: §4.1 signs not among the first 28 statements
+    ("cb", "eta_phi"): -1,   # L154: "Parameter cb generally suppresses the maximum pitch angle"
+}
+VALIDATION_TOLERANCE_PCT = 20.0   # L113: Table 1 "relative deviations below 20%" of the line test
+CONVERGENCE_MAX_CHANGE_PCT = 1.2  # L132, SPEC §5: Table 3 index changes ≤ 1.2 % (largest 1.15 %)
+F0_IMMATERIAL_PCT = 1.0           # L152 "does not materially alter": our reading, < 1 % (paper: ≤ 0.40 %)

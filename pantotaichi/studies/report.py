@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from . import paper_data as pd
-from .directions import NAMES, directions
+from .directions import NAMES, directions_of_summary
 from .objective import INDEX_KEYS
 
 def rel_diff(ours, paper) -> str:
@@ -90,7 +90,7 @@ def optimisation_md(o: dict) -> list:
         _table(["index", "before", "paper", "after", "paper", "improvement [%]", "paper"], rows5)
 
 
-def robustness_md(rob: dict, t7: dict, t8: dict) -> list:
+def robustness_md(rob: dict, t7: dict, t8: dict, summary: dict | None = None) -> list:
     rows6 = []
     for k in INDEX_KEYS:
         s = rob["summary"][k]
@@ -109,28 +109,101 @@ def robustness_md(rob: dict, t7: dict, t8: dict) -> list:
     rows8 = [[c, NAMES[k], _f(t8[c][k]["before"]), _f(pd.TABLE8[c][k][0]), _f(t8[c][k]["after"]),
               _f(pd.TABLE8[c][k][1]), _f(t8[c][k]["change_pct"], "+.2f"), _f(pd.TABLE8[c][k][2], "+.2f")]
              for c in t8 for k in INDEX_KEYS]
+    s = summary or {}
     return ["## Table 6 — friction seeds (support heights fixed)", ""] + \
         _table(["index", "baseline mean ± sd", "paper", "optimised mean ± sd", "paper",
-                "improvement mean (range) [%]", "paper"], rows6) + \
+                "improvement mean (range) [%]", "paper"], rows6) + with_bands(s, "table6") + \
         ["### Fig 18 — +10 % ranking per seed", ""] + \
         _table(["index", "seeds ranking first", "most common order", "paper's first"], rows18) + \
         ["## Table 7 — weight sets (fixed optimised design)", ""] + \
-        _table(["set", "w", "J_opt", "paper", "reduction [%]", "paper"], rows7) + \
+        _table(["set", "w", "J_opt", "paper", "reduction [%]", "paper"], rows7) + with_bands(s, "table7") + \
         ["## Table 8 — cross-condition (not re-tuned)", ""] + \
-        _table(["condition", "index", "before", "paper", "after", "paper", "change [%]", "paper"], rows8)
+        _table(["condition", "index", "before", "paper", "after", "paper", "change [%]", "paper"], rows8) + \
+        with_bands(s, "table8")
+
+
+VERDICT_MARK = {"holds": "holds", "contradicted": "**contradicted**", "unresolved": "unresolved"}
+
+
+def _band(c: dict, fmt: str = ".3g") -> str:
+    lo, hi = c["band"]
+    return f"{_f(c['median'], fmt)} [{_f(lo, fmt)}, {_f(hi, fmt)}]"
+
+
+def _ours_md(s: dict) -> str:
+    ours = _fmt_value(s["ours"])
+    frac = s.get("first_fraction")
+    if frac and s.get("seeds", 0) > 1:
+        ours += " (first: " + ", ".join(f"{p} {v:.2f}" for p, v in frac.items() if v) + ")"
+    return ours
 
 
 def directions_md(summary: dict) -> list:
-    """Where the sign of an effect differs from the paper's (computed, ``directions.py``)."""
-    d = directions(summary)
-    rows = [[s["text"], "yes" if s["holds"] else "**no**", _fmt_value(s["ours"]), _fmt_value(s["paper"])]
+    """Every statement with its verdict over the realisations (computed, ``directions.py``)."""
+    d = directions_of_summary(summary)
+    n = d.get("seeds", 1)
+    rows = [[s["text"], s["source"], VERDICT_MARK[s["verdict"]], _band(s), s["seeds"], _ours_md(s), _fmt_value(s["paper"])]
             for s in d["statements"]]
-    return ["## Directions vs the paper", "", f"{d['held']} of the paper's {d['total']} direction statements hold.",
-            ""] + _table(["statement (paper's direction)", "holds here", "ours", "paper"], rows)
+    head = (f"Over {n} realisation{'s' if n != 1 else ''} of the random inputs (seeds in `summary.json` → `seeds`): "
+            f"{d['held']} of the paper's {d['total']} statements hold, {d['contradicted']} are contradicted and "
+            f"{d['unresolved']} unresolved. A statement holds when the 2.5–97.5 % band of its paired value lies on "
+            "the paper's side of the threshold (0 unless the statement names one), is contradicted when the band lies "
+            "on the other side, and is unresolved otherwise (docs/fidelity.md). \"ours\" is the reference "
+            "realisation (seeds 2026); S counts the realisations with a finite value (1: the search and Table 3 run on "
+            "the reference only).")
+    return ["## Directions vs the paper", "", head, ""] + \
+        _table(["statement (paper's direction)", "paper line", "verdict", "median [2.5–97.5 %]", "S", "ours", "paper"],
+               rows)
 
 
 def _fmt_value(v) -> str:
+    if v is None:
+        return "–"
     return v if isinstance(v, str) else _f(v, "+.3g")
+
+
+def bands_md(title: str, rows: list, n: int) -> list:
+    """A table of band cells: label, our median [2.5–97.5 %], the paper's value, its percentile."""
+    body = [[label, _band(c, ".4g"), _f(c.get("paper"), ".4g"), _f(c.get("percentile"), ".0f")] for label, c in rows]
+    return [f"Over {n} realisations ({title}): our median and 2.5–97.5 % band, the paper's value and its "
+            "percentile within our distribution.", ""] + \
+        _table(["quantity", "ours: median [2.5–97.5 %]", "paper", "paper's percentile [%]"], body)
+
+
+def _band_rows(b: dict, name: str) -> list:
+    """(label, cell) rows of one table of ``summary["bands"]``."""
+    t = b[name]
+    if name == "table1":
+        return [(k, t[k]) for k in t] + [(f"{k} (line test {t[k]['line_test']:g})",
+                                           {**t[k], "paper": t[k]["line_test"], "percentile": t[k]["line_test_percentile"]})
+                                          for k in t]
+    if name in ("table2", "table6"):
+        return [(f"{c} {k}", t[c][k]) for c in t for k in t[c]]
+    if name == "table5":
+        return [(f"{w} {k}", t[w][k]) for w in ("before", "after", "improvement_pct") for k in INDEX_KEYS] + \
+            [(k, t[k]) for k in t if k.endswith(("_before", "_after"))]
+    if name == "table7":
+        return [(f"{w} {k}", t[w][k]) for w in t for k in t[w]]
+    return [(f"{c} {NAMES[k]} {col}", t[c][k][col]) for c in t for k in t[c] for col in t[c][k]]
+
+
+def with_bands(summary: dict, name: str) -> list:
+    """The band table of Table ``name`` when the summary has more than one realisation."""
+    b = summary.get("bands")
+    if not b or b.get("n", 1) < 2:
+        return []
+    note = ["Table 6's band is over our realisations of every random input (friction field, support heights, "
+            "wire irregularity), beside the paper's five-friction-seed means.", ""] if name == "table6" else []
+    return note + bands_md(name.replace("table", "Table "), _band_rows(b, name), b["n"])
+
+
+def table1_md(t1: dict) -> list:
+    """Table 1: the 80 km/h baseline beside the line test and the paper's simulation."""
+    rows = [[k, _f(t1[k]["ours"], ".2f"), _f(t1[k]["line_test"], ".2f"), f"{100 * t1[k]['rel_error']:.1f} %",
+             _f(t1[k]["paper"], ".2f")] for k in ("min", "max", "mean", "std")]
+    return ["## Table 1 — baseline at 80 km/h vs the line test (total contact force [N])", "",
+            "On the study's protocol (start and window as above), reference realisation.", ""] + \
+        _table(["statistic", "ours", "line test", "|ours − test|/test", "paper's simulation"], rows)
 
 
 def spare_length_md(sp: dict) -> list:
@@ -181,12 +254,14 @@ def write_report(summary: dict, figures: dict, path) -> str:
              "Our parameters are not the authors' (unpublished), so magnitudes differ; the "
              "directions table at the end says which effects keep the paper's sign; "
              "docs/studies.md discusses what explains the differences.", ""]
-    lines += table2_md(summary["table2"]) + table3_md(summary["table3"])
+    if summary.get("table1"):
+        lines += table1_md(summary["table1"]) + with_bands(summary, "table1")
+    lines += table2_md(summary["table2"]) + with_bands(summary, "table2") + table3_md(summary["table3"])
     if summary.get("spare_length"):
         lines += spare_length_md(summary["spare_length"])
     lines += sensitivity_md(summary["sensitivity"])
-    lines += optimisation_md(summary["optimisation"])
-    lines += robustness_md(summary["table6"], summary["table7"], summary["table8"])
+    lines += optimisation_md(summary["optimisation"]) + with_bands(summary, "table5")
+    lines += robustness_md(summary["table6"], summary["table7"], summary["table8"], summary)
     if summary.get("budget"):
         lines += budget_md(summary["budget"])
     lines += directions_md(summary)

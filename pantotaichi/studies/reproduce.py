@@ -1,11 +1,18 @@
 """The paper's whole computational study end to end (issue 4 item 7; SPEC §5).
 
-Order: Table 2 (+ Figs 5–7) → Table 3 → §4.1 sensitivity (Figs 8–10) → §4.2 optimisation
-(Tables 4–5, Figs 11–16) → §4.3 seeds (Table 6, Figs 17–18), weights (Table 7, Fig 19),
-cross-condition (Table 8, Fig 20) → beyond the paper: the fluctuation budget and run-in
-(``studies.budget``). The adverse run of Table 2 is the optimisation's
-baseline (same spec), so it is not simulated twice. :func:`reproduce` returns the JSON
-summary and, with ``out_dir``, writes ``report.md``, ``summary.json`` and the PNGs.
+Order: Table 2 (+ Figs 5–7) → Table 1 → Table 3 → §4.1 sensitivity (Figs 8–10) → §4.2
+optimisation (Tables 4–5, Figs 11–16) → §4.3 seeds (Table 6, Figs 17–18), weights (Table 7,
+Fig 19), cross-condition (Table 8, Fig 20) → beyond the paper: the fluctuation budget and
+run-in (``studies.budget``). The adverse run of Table 2 is the optimisation's
+baseline (same spec), so it is not simulated twice.
+
+With ``seeds`` = S > 1 the paired studies run over S realisations of the random inputs
+(``studies.realisations``, one launch per study) and every direction statement gets a
+median, a 2.5–97.5 % band and a verdict (``studies.directions``, ``studies.bands``); the
+tables get the band beside the paper's value (``summary["bands"]``). The tables' own
+numbers (``table2``, ``table5``, …) stay those of the reference realisation (seeds 2026).
+:func:`reproduce` returns the JSON summary and, with ``out_dir``, writes ``report.md``,
+``summary.json`` and the PNGs.
 """
 from __future__ import annotations
 
@@ -15,16 +22,16 @@ from pathlib import Path
 
 from ..io.jsondata import jsonable
 from ..params import KMH, EffectiveParams, record
-from . import figures_histories as fh, figures_studies as fs
+from . import figures_histories as fh, figures_studies as fs, realisations as rz
 from .budget import RUN_IN, run_budget
 from .directions import directions
 from .objective import Penalty, Weights
 from .optimisation import run_optimisation
 from .report import write_report
-from .response import run_convergence, run_response, run_spare_length
-from .robustness import run_cross_condition, run_seeds, weights_table
+from .response import run_convergence, run_spare_length
+from .robustness import run_seeds, weights_table
 from .runner import DESIGN_VARS, StudyConfig
-from .sensitivity import run_sensitivity
+from .validation import validation_table
 
 RISK_THRESHOLD = 20.0   # [N] poor-contact threshold drawn on the radar chart (Fig 16)
 
@@ -34,31 +41,63 @@ def _log(log, msg):
         log(msg)
 
 
-def run_all(cfg: StudyConfig, log=None, budget: bool = True) -> dict:
-    """Every study of the paper; returns the raw study outputs and the step timings [s]."""
-    times, out = {}, {}
-    steps = (("response", lambda: run_response(cfg)), ("convergence", lambda: run_convergence(cfg)),
-             ("spare_length", lambda: run_spare_length(cfg)), ("sensitivity", lambda: run_sensitivity(cfg)))
-    for name, fn in steps:
-        t0 = time.perf_counter()
-        out[name] = fn()
-        times[name] = time.perf_counter() - t0
-        _log(log, f"{name}: {times[name]:.1f} s")
+def _timed(times: dict, log, name: str, fn):
     t0 = time.perf_counter()
-    base = out["response"]["results"]["adverse"] if cfg.scenario == "adverse" else None
-    out["optimisation"] = run_optimisation(cfg, Weights(), Penalty(), base_result=base)
-    times["optimisation"] = time.perf_counter() - t0
-    _log(log, f"optimisation: {times['optimisation']:.1f} s")
+    value = fn()
+    times[name] = time.perf_counter() - t0
+    _log(log, f"{name}: {times[name]:.1f} s")
+    return value
+
+
+def run_all(cfg: StudyConfig, log=None, budget: bool = True, seeds: int = 1) -> dict:
+    """Every study of the paper; returns the raw study outputs and the step timings [s].
+
+    ``seeds``: S realisations of the random inputs (``studies.realisations``); Table 2, Table 1,
+    the sensitivity, the optimised design and Table 8 run over all of them (one launch per
+    study), the search, Tables 3 and 6, the spare length and the budget on the reference
+    realisation only. ``out["over"]`` keeps the per-realisation outputs."""
+    times, out = {}, {}
+    cfgs = rz.realisation_configs(cfg, seeds)
+    over = {"configs": cfgs}
+    over["response"] = _timed(times, log, "response", lambda: rz.response_over(cfgs))
+    out["response"] = over["response"][0]
+    over["table1"] = _timed(times, log, "table1", lambda: rz.validation_over(cfgs))
+    out["convergence"] = _timed(times, log, "convergence", lambda: run_convergence(cfg))
+    out["spare_length"] = _timed(times, log, "spare_length", lambda: run_spare_length(cfg))
+    over["sensitivity"] = _timed(times, log, "sensitivity", lambda: rz.sensitivity_over(cfgs))
+    out["sensitivity"] = over["sensitivity"][0]
+    adverse = cfg.scenario == "adverse"
+    base = out["response"]["results"]["adverse"] if adverse else None
+    out["optimisation"] = _timed(times, log, "optimisation",
+                                 lambda: run_optimisation(cfg, Weights(), Penalty(), base_result=base))
     r_opt = tuple(out["optimisation"]["summary"]["r"][k] for k in DESIGN_VARS)
-    for name, fn in (("seeds", lambda: run_seeds(cfg, r_opt)), ("cross", lambda: run_cross_condition(cfg, r_opt)),
-                     ("budget", lambda: run_budget(cfg, run_in=_run_ins(cfg), run_in_speeds=(cfg.speed / KMH,))
-                      if budget else None)):
-        t0 = time.perf_counter()
-        out[name] = fn()
-        times[name] = time.perf_counter() - t0
-        _log(log, f"{name}: {times[name]:.1f} s")
+    ref = (out["optimisation"]["before"], out["optimisation"]["after"])
+    bases = [o["results"]["adverse"] for o in over["response"]] if adverse else None
+    over["optimised"] = _timed(times, log, "optimised", lambda: rz.optimised_over(cfgs, r_opt, ref, bases))
+    out["seeds"] = _timed(times, log, "seeds", lambda: run_seeds(cfg, r_opt))
+    over["cross"] = _timed(times, log, "cross", lambda: rz.cross_over(cfgs, r_opt))
+    out["cross"] = over["cross"][0]
+    out["budget"] = _timed(times, log, "budget", lambda: run_budget(cfg, run_in=_run_ins(cfg),
+                                                                    run_in_speeds=(cfg.speed / KMH,))
+                           if budget else None)
     out["table7"] = weights_table(out["optimisation"]["before"].indices, out["optimisation"]["after"].indices)
+    out["over"] = over
     out["times"] = times
+    return out
+
+
+def realisation_records(raw: dict) -> list:
+    """One record per realisation (``realisations.record``); the reference carries Tables 3–4."""
+    over, ws = raw["over"], raw["over"]["configs"][0].timeline.window_start
+    extra = {"table3": {"max_abs_change_pct": raw["convergence"]["max_abs_change_pct"]},
+             "table4": {"r": raw["optimisation"]["summary"]["r"]}}
+    out = []
+    for k, c in enumerate(over["configs"]):
+        before, after = over["optimised"][k]
+        out.append(rz.record((c.friction_seed, c.height_seed), table1=over["table1"][k],
+                             response=over["response"][k]["scalars"], sensitivity=over["sensitivity"][k],
+                             before=rz.scalars(before, ws), after=rz.scalars(after, ws), cross=over["cross"][k],
+                             extra=extra if k == 0 else None))
     return out
 
 
@@ -84,7 +123,12 @@ def summarise(raw: dict, cfg: StudyConfig, wall_s: float) -> dict:
             "optimisation": opt, "config": cfg.describe(), "step_wall_s": raw["times"], "wall_s": wall_s,
             "params": record(EffectiveParams(cfg.params, cfg.params_label)), "budget": raw.get("budget"),
             "spare_length": raw.get("spare_length")}
-    out["directions"] = directions(out)
+    records = realisation_records(raw)
+    out["table1"] = validation_table(raw["over"]["table1"][0])
+    out["seeds"] = {"n": len(records), "pairs": [[r["seeds"]["friction_seed"], r["seeds"]["height_seed"]] for r in records]}
+    out["bands"] = rz.band_tables(records)
+    out["realisations"] = records
+    out["directions"] = directions(records)
     return out
 
 
@@ -136,11 +180,13 @@ def make_figures(raw: dict, cfg: StudyConfig, out: Path) -> dict:
     return dict(sorted(figs.items(), key=lambda kv: kv[1]))
 
 
-def reproduce(cfg: StudyConfig, out_dir=None, figures: bool = True, log=None, budget: bool = True) -> dict:
+def reproduce(cfg: StudyConfig, out_dir=None, figures: bool = True, log=None, budget: bool = True,
+              seeds: int = 1) -> dict:
     """Run everything; with ``out_dir`` write report.md, summary.json and the figures.
-    ``budget``: also the fluctuation budget and run-in table (``studies.budget``)."""
+    ``budget``: also the fluctuation budget and run-in table (``studies.budget``);
+    ``seeds``: realisations S of the random inputs (1: the reference realisation only)."""
     t0 = time.perf_counter()
-    raw = run_all(cfg, log, budget)
+    raw = run_all(cfg, log, budget, seeds)
     summary = summarise(raw, cfg, time.perf_counter() - t0)
     if out_dir is not None:
         out = Path(out_dir)
