@@ -30,7 +30,6 @@ from .runner import StudyConfig, design_from_r, indices_of, run_specs, spec
 from .sensitivity import analyse, change_pct, sensitivity_cases
 
 SEED_STEP = 91                       # the paper's Table 6 seed spacing (2026, 2117, …)
-DEFAULT_SEEDS = 16                   # realisations of the default ``reproduce``
 RESPONSE_ARMS = ("baseline", "adverse", "friction")   # friction: the adverse friction field alone
 FORCE_STATS = ("max", "min", "mean", "std")
 VALIDATION_SPEED_KMH = 80.0          # Table 1 (paper §3.1)
