@@ -24,7 +24,7 @@ import numpy as np
 from ..indices import window_mask
 from ..params import KMH
 from . import bands, paper_data as pd
-from ..indices import PRIMARY_KEYS
+from ..indices import FORCE_KEYS as FORCE_STATS, PRIMARY_KEYS
 from .objective import improvement_pct
 from .robustness import CONDITIONS, weights_table
 from .runner import StudyConfig, design_from_r, indices_of, run_specs, spec
@@ -32,7 +32,6 @@ from .sensitivity import analyse, change_pct, sensitivity_cases
 
 SEED_STEP = 91                       # the paper's Table 6 seed spacing (2026, 2117, …)
 RESPONSE_ARMS = ("baseline", "adverse", "friction")   # friction: the adverse friction field alone
-FORCE_STATS = ("max", "min", "mean", "std")
 VALIDATION_SPEED_KMH = 80.0          # Table 1 (paper §3.1)
 
 
