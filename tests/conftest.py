@@ -10,3 +10,7 @@ os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 # kernel constants). The lanes layout is tested explicitly (tests/test_lanes.py); results are
 # bitwise the same in either layout.
 os.environ.setdefault("PANTOTAICHI_LAYOUT", "scalar")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "issue15: architecture checks of issue 15 (fail until its refactors land)")

@@ -1,5 +1,6 @@
 """The layout keeps its promises (docs/architecture.md): no import cycle inside the package,
-no function longer than ~80 lines outside the tests, every public module in the map."""
+no function longer than ~80 lines outside the tests, no function with more than 8 positional
+parameters, every public module in the map."""
 import ast
 from pathlib import Path
 
@@ -8,6 +9,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "pantotaichi"
 MAX_FUNCTION_LINES = 80     # docs/architecture.md, STYLE "Size" (~60, with room for kernels)
+MAX_POSITIONAL = 8          # STYLE "Name what flows": more inputs travel as a named bundle
 
 
 def _module_name(path: Path) -> str:
@@ -116,6 +118,53 @@ def _long_functions(paths, limit):
 @pytest.mark.parametrize("folder", ["pantotaichi", "cli", "benchmarks", "examples"])
 def test_no_function_over_the_size_limit(folder):
     assert _long_functions((ROOT / folder).rglob("*.py"), MAX_FUNCTION_LINES) == []
+
+
+def positional_params(node) -> list:
+    """Names of a ``def``'s positional parameters (positional-only and ordinary ones), without
+    a leading ``self``/``cls``; keyword-only parameters and ``*args``/``**kwargs`` do not count."""
+    names = [a.arg for a in node.args.posonlyargs + node.args.args]
+    return names[1:] if names and names[0] in ("self", "cls") else names
+
+
+def _wide_functions(paths, limit):
+    """``file:line name (n positional)`` for every def (nested ones, methods and ``@ti.func``/
+    ``@ti.kernel`` included) with more than ``limit`` positional parameters."""
+    out = []
+    for path in sorted(paths):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = len(positional_params(node))
+                if n > limit:
+                    out.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.name} ({n} positional)")
+    return out
+
+
+def test_positional_counter_counts_what_it_should():
+    """The checker itself: self/cls, keyword-only and star parameters do not count; nested
+    defs and methods are found."""
+    src = ("def f(a, b, /, c, *args, d, e=1, **kw):\n"
+           "    def g(p1, p2, p3, p4, p5, p6, p7, p8, p9): pass\n"
+           "class K:\n"
+           "    def m(self, a1, a2, a3, a4, a5, a6, a7, a8): pass\n"
+           "    @classmethod\n"
+           "    def c(cls, *, k1, k2, k3, k4, k5, k6, k7, k8, k9): pass\n")
+    defs = {n.name: n for n in ast.walk(ast.parse(src)) if isinstance(n, ast.FunctionDef)}
+    assert positional_params(defs["f"]) == ["a", "b", "c"]
+    assert len(positional_params(defs["g"])) == 9
+    assert len(positional_params(defs["m"])) == 8
+    assert positional_params(defs["c"]) == []
+
+
+@pytest.mark.issue15
+def test_no_function_takes_more_than_8_positional_parameters():
+    """Issue 15, item 1: no function in ``pantotaichi/`` or ``cli/`` (nested defs and Taichi
+    kernels/funcs included) takes more than :data:`MAX_POSITIONAL` positional parameters; more
+    inputs travel as a named bundle, a dataclass or keyword-only arguments. Every offender is
+    listed with file:line (select it alone with ``-m issue15``)."""
+    paths = [p for folder in ("pantotaichi", "cli") for p in (ROOT / folder).rglob("*.py")]
+    offenders = _wide_functions(paths, MAX_POSITIONAL)
+    assert offenders == [], "\n" + "\n".join(offenders)
 
 
 def test_architecture_map_names_every_module():

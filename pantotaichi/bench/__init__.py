@@ -86,11 +86,12 @@ def reference_rates(window: float, full: bool, params=None) -> dict:
     return out
 
 
-def run_benchmark(sizes=DEFAULT_SIZES, dt: float = 1e-4, duration: float = 0.5, numpy_duration: float = 0.05,
+def run_benchmark(sizes=DEFAULT_SIZES, *, dt: float = 1e-4, duration: float = 0.5, numpy_duration: float = 0.05,
                   reference_duration: float = 0.2, backend: str = "cpu", precision: str = "f64",
                   numpy_max_n: int = 1024, log=None, params=None, reference_full: bool = True,
                   peak: bool = True, lanes: int = 8, repeat: int = 1) -> list:
-    """Benchmark records, one per ensemble size (see module docstring)."""
+    """Benchmark records, one per ensemble size (see module docstring); every setting after
+    ``sizes`` is keyword-only."""
     log = log or (lambda msg: None)
     cfg = EngineConfig(dt=dt, backend=backend, precision=precision, snapshot_every=0, steps_per_launch=5000,
                        lanes=lanes)
