@@ -2,7 +2,9 @@
 
 Bad input (issue 10 item 3): one ``error:`` line on stderr, exit code 2, nothing on stdout
 and nothing in ``--out`` — checked before anything runs. The one real run is tiny (2
-elements per span, 0.3 s of running, 4 scan points, 1 seed, no refinement).
+elements per span, 0.3 s of running, 4 scan points, 1 seed, no refinement) and fits
+statistics the model produced at a known rms (a direct ``simulate``, not the calibration's
+path) that lies on the profile's grid, so the command must return exactly that value.
 """
 from __future__ import annotations
 
@@ -10,10 +12,15 @@ import csv
 import json
 import os
 
+from dataclasses import replace
+
 import pytest
 from typer.testing import CliRunner
 
-from pantotaichi.params import load
+from pantotaichi import simulate
+from pantotaichi.config import EngineConfig
+from pantotaichi.model import InstanceSpec, Timeline, build_model
+from pantotaichi.params import KMH, load
 from pantotaichi_cli.main import app
 
 TARGETS = """name = "tiny"
@@ -34,6 +41,12 @@ FAST = ["--dt", "2e-4", "--elements-per-span", "2", "--seeds", "1", "--n-scan", 
 FREE = ["--free", "line.wire_irregularity_rms=0:4e-3"]
 
 
+TRUTH = 2e-3
+"""The rms [m] the synthetic targets come from: the middle of ``FREE``'s box, one of the three
+profile points (0, 2, 4 mm), and not the start (the default 2.5 mm)."""
+STATS = ("min", "max", "mean", "std", "lp20_std")
+
+
 @pytest.fixture
 def targets(tmp_path):
     path = tmp_path / "targets.toml"
@@ -41,22 +54,42 @@ def targets(tmp_path):
     return path
 
 
-def test_outputs_json_and_params_round_trip(tmp_path, targets):
+def synthetic_targets() -> dict:
+    """TARGETS' statistics as the model gives them at rms = TRUTH: the one seed the command
+    runs (2026), its dt and mesh, Taichi with the command's defaults."""
+    base = load().params
+    truth = replace(base, line=replace(base.line, wire_irregularity_rms=TRUTH))
+    model = build_model([InstanceSpec(speed=80 * KMH, height_seed=2026, friction_seed=2026)], truth,
+                        elements_per_span=2, timeline=Timeline(t_end=3.3, window_start=3.1))
+    res = simulate(model, "taichi", EngineConfig(dt=2e-4, snapshot_every=0), extended=True)[0]
+    return {k: float(res.indices[k]) for k in STATS}
+
+
+def test_recovers_a_known_value_and_writes_its_outputs(tmp_path):
+    """The command returns TRUTH exactly with J = 0: a candidate's statistics are bitwise those
+    of the same instance run alone (fast math off, per-instance arithmetic independent of the
+    batch, tests/test_calibrate.py), and TOML round-trips a float's repr exactly."""
+    measured = synthetic_targets()
+    text = TARGETS.split("[case.statistics]")[0] + "[case.statistics]\n" + "".join(
+        f"{k} = {{ value = {v!r}, weight = 2 }}\n" if k == "std" else f"{k} = {v!r}\n" for k, v in measured.items())
+    targets = tmp_path / "targets.toml"
+    targets.write_text(text)
     out = tmp_path / "calib"
     res = CliRunner().invoke(app, ["calibrate", str(targets), *FREE, *FAST, "--out", str(out), "--json"])
     assert res.exit_code == 0, res.output
     data = json.loads(res.stdout)
     assert sorted(os.listdir(out)) == sorted(["calibration.json", "calibrated.toml", "residuals.csv",
                                               "candidates.csv", "profile.png"])
-    assert set(data["best"]["values"]) == {"line.wire_irregularity_rms"}
-    assert 0.0 <= data["best"]["values"]["line.wire_irregularity_rms"] <= 4e-3
+    assert data["best"]["values"] == {"line.wire_irregularity_rms": TRUTH}
+    assert data["best"]["J"] == 0.0
     # the calibrated file loads back to the same parameter set
     eff = load(str(out / "calibrated.toml"))
     assert eff.hash == data["params"]["hash"]
     assert eff.params.line.wire_irregularity_rms == data["best"]["values"]["line.wire_irregularity_rms"]
     rows = list(csv.DictReader(open(out / "residuals.csv")))
     assert [r["statistic"] for r in rows] == ["min", "max", "mean", "std", "lp20_std"]
-    assert [float(r["measured"]) for r in rows] == [69.64, 165.83, 104.03, 21.03, 18.0]
+    assert [float(r["measured"]) for r in rows] == pytest.approx(list(measured.values()), rel=1e-5)  # %.6g
+    assert [float(r["rel_error"]) for r in rows] == [0.0] * 5
     # start + 4 scan points + 3 profile points (the best point's own value is one of them or added)
     assert 1 + 4 + 3 <= data["cost"]["candidates"] == len(data["candidates"]) <= 1 + 4 + 4
     assert (out / "profile.png").stat().st_size > 10_000
