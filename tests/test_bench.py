@@ -40,5 +40,14 @@ def test_records_keep_their_keys_and_gain_the_new_ones():
 
 
 def test_measured_peak_is_a_matmul_rate():
+    """The rate is the closed form 2n³ flops / the best matmul's time, and that time is one
+    matmul of the subprocess: shorter than the whole call (so the rate is at least 2n³ over
+    the call's wall time, which a time in the wrong unit or a wrong flop count would break)."""
+    import time
+    t0 = time.perf_counter()
     p = measured_peak(threads=1, n=256, repeats=2)
-    assert p["threads"] == 1 and p["gflops"] > 0.1 and p["seconds"] > 0
+    wall = time.perf_counter() - t0
+    assert p["threads"] == 1 and p["n"] == 256
+    assert p["gflops"] == pytest.approx(2 * 256**3 / p["seconds"] / 1e9, rel=1e-12)
+    assert 0 < p["seconds"] < wall / 2          # two timed matmuls + one warm-up inside the call
+    assert p["gflops"] > 2 * 256**3 / wall / 1e9

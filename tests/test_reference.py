@@ -38,9 +38,17 @@ def test_reference_run_force_balance(run):
     model, res = run
     ind = res.indices
     assert abs(ind["mean"] - 110.0) < 11.0
-    assert 0 < ind["min"] < ind["mean"] < ind["max"]
-    assert ind["eta_sigma"] == pytest.approx(np.std(res.total_force[res.t >= 3.1 - 5e-4]), rel=1e-12)
-    assert np.isfinite([ind["eta_phi"], ind["eta_U"], ind["pearson_pitch_diff"]]).all()
+    # the indices are the window's statistics of the returned histories (SPEC §4; window
+    # [3.1, 3.2] s at 1000 Hz: 101 samples), recomputed here from their definitions
+    w = res.t >= 3.1 - 5e-4
+    total, strips, pitch = res.total_force[w], res.strip_force[w], res.pitch[w]
+    assert w.sum() == 101
+    got = [ind[k] for k in ("min", "mean", "max", "eta_sigma", "eta_phi", "eta_U", "pearson_pitch_diff")]
+    diff = strips[:, 0] - strips[:, 1]
+    want = [total.min(), total.mean(), total.max(), np.std(total), np.degrees(np.max(np.abs(pitch))),
+            100 * np.sqrt(np.mean(diff**2)) / np.mean(total), np.corrcoef(pitch, diff)[0, 1]]
+    assert got == pytest.approx(want, rel=1e-12)
+    assert ind["min"] > 0                # the panhead never leaves the wire at 120 km/h, baseline
     # the wire moves: the contact force varies along the line (not a frozen run)
     assert ind["std"] > 1.0
 

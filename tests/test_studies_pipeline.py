@@ -6,12 +6,15 @@ give are not the paper's protocol, only the plumbing and the signs are checked.
 import json
 import math
 
+import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 from pantotaichi.model import Timeline
 from pantotaichi.studies import runner
 from pantotaichi.studies.montecarlo import run_monte_carlo, run_scan
-from pantotaichi.studies.runner import quick_config, run_specs, spec
+from pantotaichi.studies.objective import INDEX_KEYS, improvement_pct
+from pantotaichi.studies.runner import DESIGN_VARS, design_from_r, quick_config, run_specs, spec
 from pantotaichi_cli.main import app
 
 TINY = ["--engine", "numpy", "--quick", "--t-end", "3.22"]
@@ -69,13 +72,36 @@ def test_headline_directions_short_run():
 
 
 def test_monte_carlo_and_scan_tiny():
+    """The summaries are their definitions applied to the per-realisation (per-design) lists,
+    a realisation's improvement is that of its own two instances run alone (bitwise: the
+    numpy engine's arithmetic per instance does not depend on the batch), and the shorter
+    spring box (r_lk = −0.3) lowers the pitch in every realisation (test_headline_directions)."""
     cfg = quick_config("numpy").with_(timeline=Timeline(t_end=3.22, window_start=3.2), elements_per_span=2)
-    mc = run_monte_carlo(cfg, (0.0, -0.3, 0.0, 0.0), n=3)
-    assert mc["n"] == 3 and len(mc["improvements_pct"]["eta_phi"]) == 3
-    assert 0.0 <= mc["p_all_better"] <= 1.0
-    s = mc["improvement"]["eta_U"]
-    assert s["mean_ci95"][0] <= s["mean"] <= s["mean_ci95"][1]
-    sc = run_scan(cfg, (0.0, -0.3, 0.0, 0.0), n=8)
+    r_opt = (0.0, -0.3, 0.0, 0.0)
+    mc = run_monte_carlo(cfg, r_opt, n=3)
+    imp = {k: np.array(v) for k, v in mc["improvements_pct"].items()}
+    assert mc["n"] == 3 and len(imp["eta_phi"]) == 3 and len(mc["seeds"]) == 3
+    assert mc["p_all_better"] == np.mean(np.all([imp[k] > 0 for k in INDEX_KEYS], axis=0))
+    for k in INDEX_KEYS:
+        s = mc["improvement"][k]
+        half = 1.96 * np.std(imp[k], ddof=1) / math.sqrt(3)
+        assert s["mean"] == pytest.approx(np.mean(imp[k]), rel=1e-12)
+        assert s["mean_ci95"] == pytest.approx((np.mean(imp[k]) - half, np.mean(imp[k]) + half), rel=1e-12)
+        assert s["p_better"] == np.mean(imp[k] > 0)
+    assert mc["improvement"]["eta_phi"]["p_better"] == 1.0
+    fs, hs = mc["seeds"][0]
+    alone = run_specs(cfg, [spec(cfg, friction_seed=fs, height_seed=hs),
+                            spec(cfg, design_from_r(r_opt, cfg.params), friction_seed=fs, height_seed=hs)])
+    for k in INDEX_KEYS:
+        assert imp[k][0] == improvement_pct(alone[0].indices[k], alone[1].indices[k])
+    sc = run_scan(cfg, r_opt, n=8)
     assert sc["n_designs"] == 8 and len(sc["r"]) == 8
-    assert sc["n_feasible"] >= len(sc["pareto"]) >= (1 if sc["n_feasible"] else 0)
-    assert math.isfinite(sc["J_search"])
+    feasible = np.array(sc["feasible"])
+    assert sc["n_feasible"] == feasible.sum()
+    # the Pareto front, by brute force: the feasible designs no other feasible design dominates
+    eta = np.array(sc["eta"])[feasible]
+    front = [i for i in range(len(eta)) if not np.any(np.all(eta <= eta[i], 1) & np.any(eta < eta[i], 1))]
+    assert sorted(map(tuple, (np.array(sc["r"])[feasible][front]).tolist())) == \
+        sorted(tuple(p["r"][v] for v in DESIGN_VARS) for p in sc["pareto"])
+    assert sc["best"]["J"] == min(np.array(sc["J"])[feasible])
+    assert sc["J_search"] < 1.0          # the search optimum improves on the baseline (J = 1)

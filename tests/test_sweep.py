@@ -62,7 +62,10 @@ def test_every_example_file_loads():
     files = sorted(EXAMPLES.glob("*.toml"))
     assert len(files) >= 2
     for f in files:
-        assert make_plan(sweep_file=f).n_instances > 0
+        plan = make_plan(sweep_file=f)
+        assert plan.n_instances == math.prod(len(v) for v in plan.axes.values()) >= 2   # the cartesian product
+    counts = {f.name: make_plan(sweep_file=f).n_instances for f in files}
+    assert counts["adverse_seeds.toml"] == 1 * 3 * 4 and counts["spring_box.toml"] == 7 * 2    # the files' axes
     adverse = load_sweep_file(EXAMPLES / "adverse_seeds.toml")
     assert adverse.axes["l0"] == pytest.approx([0.12, 0.15, 0.18])
     assert adverse.params == {"line": {"trail_spans": 3}}
