@@ -1,6 +1,5 @@
 """The benchmark's records (issue 11 item 1): current keys kept, the honest reference
 figure, counted flops and the fraction of the measured peak."""
-import math
 
 import pytest
 
@@ -36,7 +35,9 @@ def test_records_keep_their_keys_and_gain_the_new_ones():
                                                    / r["scalar_instance_seconds_per_second"], rel=1e-12)
     assert r["reference_window_s"] == 0.01 and r["flops_per_instance_step"] == 11822
     assert r["gflops"] == pytest.approx(11822 * r["instance_seconds_per_second"] / r["dt"] / 1e9, rel=1e-12)
-    assert math.isfinite(r["speedup_vs_reference"]) and "fraction_of_peak" not in r
+    assert r["speedup_vs_reference"] == pytest.approx(r["instance_seconds_per_second"]
+                                                      / r["reference_instance_seconds_per_second"], rel=1e-12)
+    assert "fraction_of_peak" not in r
 
 
 def test_measured_peak_is_a_matmul_rate():

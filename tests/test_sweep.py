@@ -140,7 +140,10 @@ def test_ctrl_c_keeps_finished_chunks(monkeypatch):
     out = run_sweep(make_plan(["kb=3000:4000:5"], settings=dict(SHORT, chunk_size=2)), sink)
     assert out.interrupted and out.n_done == 2 and out.n_chunks == 1
     assert [r["instance"] for r in sink.rows] == [0, 1]
-    assert all(math.isfinite(r["eta_sigma"]) for r in sink.rows)
+    monkeypatch.setattr(engines, "simulate", real)
+    whole = ListSink()                   # the kept chunk is the one an uninterrupted sweep gives
+    run_sweep(make_plan(["kb=3000:4000:5"], settings=dict(SHORT, chunk_size=2)), whole)
+    assert [r["eta_sigma"] for r in sink.rows] == [r["eta_sigma"] for r in whole.rows[:2]]
 
 
 def test_progress_counts_instance_steps():
