@@ -62,7 +62,10 @@ def test_every_example_file_loads():
     files = sorted(EXAMPLES.glob("*.toml"))
     assert len(files) >= 2
     for f in files:
-        assert make_plan(sweep_file=f).n_instances > 0
+        plan = make_plan(sweep_file=f)
+        assert plan.n_instances == math.prod(len(v) for v in plan.axes.values()) >= 2   # the cartesian product
+    counts = {f.name: make_plan(sweep_file=f).n_instances for f in files}
+    assert counts["adverse_seeds.toml"] == 1 * 3 * 4 and counts["spring_box.toml"] == 7 * 2    # the files' axes
     adverse = load_sweep_file(EXAMPLES / "adverse_seeds.toml")
     assert adverse.axes["l0"] == pytest.approx([0.12, 0.15, 0.18])
     assert adverse.params == {"line": {"trail_spans": 3}}
@@ -137,7 +140,10 @@ def test_ctrl_c_keeps_finished_chunks(monkeypatch):
     out = run_sweep(make_plan(["kb=3000:4000:5"], settings=dict(SHORT, chunk_size=2)), sink)
     assert out.interrupted and out.n_done == 2 and out.n_chunks == 1
     assert [r["instance"] for r in sink.rows] == [0, 1]
-    assert all(math.isfinite(r["eta_sigma"]) for r in sink.rows)
+    monkeypatch.setattr(engines, "simulate", real)
+    whole = ListSink()                   # the kept chunk is the one an uninterrupted sweep gives
+    run_sweep(make_plan(["kb=3000:4000:5"], settings=dict(SHORT, chunk_size=2)), whole)
+    assert [r["eta_sigma"] for r in sink.rows] == [r["eta_sigma"] for r in whole.rows[:2]]
 
 
 def test_progress_counts_instance_steps():
