@@ -20,7 +20,7 @@ import tempfile
 from pathlib import Path
 
 GOLDEN = Path(__file__).with_name("reproduce_quick.json")
-COMMAND = ["reproduce", "--quick", "--json", "--no-figures"]
+COMMAND = ["reproduce", "--quick", "--json", "--no-figures", "--seeds", "1"]
 NOT_RESULTS = {"wall_s", "step_wall_s", "report", "compile_s", "kernel_s", "cpu_s"}
 """Keys left out at any depth: seconds of this machine and paths (benchmarks/compare_json.py
 ignores the same)."""
