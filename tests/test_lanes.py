@@ -123,18 +123,19 @@ def test_auto_rule_and_override(monkeypatch):
     assert te.auto_lanes(8, 16, "x64", 2, work=cold, compiled=False) == 8
     assert te.auto_lanes(8, 16, "x64", 2, work=1.0, compiled=True) == 8
     monkeypatch.setenv(te.LAYOUT_ENV, "auto")
-    te.init_backend("cpu", "f64")
+    cpu = te.init_backend("cpu", "f64")
     n_full = 8 * te.cpu_threads()
-    assert te.layout_lanes(EngineConfig(), n_full, "x64") == 8
-    assert te.layout_lanes(EngineConfig(), n_full - 1, "x64") == 1
-    assert te.layout_lanes(EngineConfig(layout="scalar"), n_full, "x64") == 1
-    assert te.layout_lanes(EngineConfig(layout="lanes", lanes=4), 1, "x64") == 4
+    assert cpu.threads == te.cpu_threads() and cpu.arch == "x64" and cpu.block_dim == 1
+    assert te.layout_lanes(EngineConfig(), n_full, cpu) == 8
+    assert te.layout_lanes(EngineConfig(), n_full - 1, cpu) == 1
+    assert te.layout_lanes(EngineConfig(layout="scalar"), n_full, cpu) == 1
+    assert te.layout_lanes(EngineConfig(layout="lanes", lanes=4), 1, cpu) == 4
     monkeypatch.setenv(te.LAYOUT_ENV, "scalar")
-    assert te.layout_lanes(EngineConfig(), n_full, "x64") == 1
-    assert te.layout_lanes(EngineConfig(layout="lanes"), 1, "x64") == 8
+    assert te.layout_lanes(EngineConfig(), n_full, cpu) == 1
+    assert te.layout_lanes(EngineConfig(layout="lanes"), 1, cpu) == 8
     monkeypatch.setenv(te.LAYOUT_ENV, "simd")
     with pytest.raises(ValueError, match="PANTOTAICHI_LAYOUT"):
-        te.layout_lanes(EngineConfig(), 1, "x64")
+        te.layout_lanes(EngineConfig(), 1, cpu)
     for bad in (dict(layout="vector"), dict(lanes=0), dict(lanes=2.5), dict(lanes=17)):
         with pytest.raises(ValueError):
             EngineConfig(**bad).validate()
@@ -146,20 +147,20 @@ def test_auto_remembers_compiled_lane_kernels(monkeypatch, tmp_path):
     from pantotaichi.engines import lanecache
     import taichi as ti
     monkeypatch.setenv(te.LAYOUT_ENV, "auto")
-    te.init_backend("cpu", "f64")
+    cpu = te.init_backend("cpu", "f64")
     cfg = ti.lang.impl.current_cfg()
     monkeypatch.setattr(cfg, "offline_cache_file_path", str(tmp_path), raising=False)
     if ti.lang.impl.current_cfg().offline_cache_file_path != str(tmp_path):
         pytest.skip("this Taichi does not let the offline cache path be set at run time")
     consts = {"test-constants": 1.0, "pid": os.getpid()}
     n_full, work = 8 * te.cpu_threads(), 1e5
-    assert te.layout_lanes(EngineConfig(), n_full, "x64", work, consts) == 1
-    key = lanecache.kernel_key(consts, 8)
+    assert te.layout_lanes(EngineConfig(), n_full, cpu, work, consts) == 1
+    key = lanecache.kernel_key(consts, 8, cpu)
     lanecache.mark_compiled(key)
-    assert te.layout_lanes(EngineConfig(), n_full, "x64", work, consts) == 8
+    assert te.layout_lanes(EngineConfig(), n_full, cpu, work, consts) == 8
     assert (tmp_path / "pantotaichi-lanes" / key).exists()
     lanecache._COMPILED.discard(key)                 # a later process: the marker alone
     assert lanecache.is_compiled(key)
     (tmp_path / "pantotaichi-lanes" / key).unlink()  # the cache cleared: forgotten
     assert not lanecache.is_compiled(key)
-    assert lanecache.kernel_key(consts, 8) != lanecache.kernel_key(consts, 2)
+    assert lanecache.kernel_key(consts, 8, cpu) != lanecache.kernel_key(consts, 2, cpu)

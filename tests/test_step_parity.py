@@ -65,8 +65,8 @@ def test_taichi_step_equals_numpy_step(variant, start, t, n_steps):
     c = dynamics.contacts(model, *state, t)
     assert np.all(c["F"] > 0)          # every contact closed: the contact law is exercised
     ref, _ = _numpy_steps(model, state, t, n_steps)
-    new, dead = advance_states(model, state, t, n_steps, EngineConfig(dt=DT))
-    assert np.all(dead == 0)
+    new, diverged, _failed_step = advance_states(model, state, t, n_steps, EngineConfig(dt=DT))
+    assert not diverged.any()
     for name, a, b in zip(("q_p", "v_p", "q_c", "v_c"), new, ref):
         np.testing.assert_allclose(a, b, rtol=RTOL, atol=RTOL * np.max(np.abs(b)), err_msg=name)
     assert not np.array_equal(new[0], state[0])     # it did step
@@ -78,9 +78,9 @@ def test_lanes_step_equals_scalar_step(variant, start, t):
     steps bitwise, so the numpy parity above holds for it too."""
     model = _model(variant, start, n=5)
     state = _perturbed_state(model)
-    scalar, _ = advance_states(model, state, t, 10, EngineConfig(dt=DT, layout="scalar"))
-    lanes, dead = advance_states(model, state, t, 10, EngineConfig(dt=DT, layout="lanes", lanes=2))
-    assert np.all(dead == 0)
+    scalar = advance_states(model, state, t, 10, EngineConfig(dt=DT, layout="scalar")).state
+    lanes, diverged, _failed_step = advance_states(model, state, t, 10, EngineConfig(dt=DT, layout="lanes", lanes=2))
+    assert not diverged.any()
     for name, a, b in zip(("q_p", "v_p", "q_c", "v_c"), lanes, scalar):
         assert np.array_equal(a, b), name
 
@@ -125,9 +125,11 @@ def test_divergence_flagged_at_the_same_step(variant, bound, layout):
     model = _model(variant)
     state, t = _beyond(model, bound), 3.123
     _, failed = _numpy_steps(model, state, t, 3, force_limit=1e3)
-    _, dead = advance_states(model, state, t, 3, EngineConfig(dt=DT, divergence_force=1e3, layout=layout, lanes=2))
+    _, diverged, failed_step = advance_states(model, state, t, 3, EngineConfig(dt=DT, divergence_force=1e3,
+                                                                              layout=layout, lanes=2))
     assert list(failed) == [-1, 0, -1, -1]
-    assert list(dead) == [0, 0 + 2, 0, 0]     # dead = 2 + index of the failing step
+    assert list(diverged) == [False, True, False, False]
+    assert failed_step[1] == 0                # the first step's result failed the test
 
 
 def test_unstable_dt_diverges_at_the_same_step():

@@ -2,8 +2,9 @@
 
 A W = 8 lane kernel costs ≈ 2 min to compile cold (docs/scheme.md, "Layout and backends"),
 once per set of compile-time constants (the pantograph's joint geometry, the contact law,
-precision, W; not its masses or kr, which are runtime values); Taichi's offline cache keeps it for later processes. ``auto`` therefore uses the lanes
-on a kernel it knows to be compiled, or on a run long enough to repay a cold compile.
+precision, W; not its masses or kr, which are runtime values); Taichi's offline cache keeps
+it for later processes. ``auto`` therefore uses the lanes on a kernel it knows to be
+compiled, or on a run long enough to repay a cold compile.
 
 A kernel counts as compiled when this process compiled it, or when a marker for its key
 lies in ``pantotaichi-lanes/`` *inside* Taichi's offline-cache folder (so clearing that cache,
@@ -31,14 +32,14 @@ def _source_digest() -> str:
     return h.hexdigest()[:16]
 
 
-def kernel_key(consts: dict, lanes: int) -> str:
+def kernel_key(consts: dict, lanes: int, backend) -> str:
     """Hex key of one compiled kernel: constants, lane width, the Taichi config that keys its
-    offline cache (arch, CPU threads), Taichi version, kernel source."""
+    offline cache (``backend``, a ``taichi_engine.Backend``: arch and CPU threads), Taichi
+    version, kernel source."""
     import taichi as ti
-    cfg = ti.lang.impl.current_cfg()
     # Taichi's offline cache keys a kernel by its config too: a process with another thread
     # count (a Dask worker given 1 of 2 cores) compiles its own copy (measured: cold, 2 min)
-    config = (str(cfg.arch), int(cfg.cpu_max_num_threads))
+    config = (str(backend.arch), int(backend.threads))
     text = repr((sorted(consts.items()), int(lanes), config, ti.__version__, _source_digest()))
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 

@@ -11,25 +11,26 @@ fast math off every lane runs the scalar operations in the scalar order (bitwise
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import functools
 import math
 import os
 import sys
 import time
+from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg import cholesky_banded
 
 from ..model import dynamics
 from ..config import LAYOUTS, EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
 from . import lanecache
 from .divergence import reason
-from .taichi_kernels.layout import LaneSlots, OutputRow, design_matrix, run_vector
+from .taichi_kernels.arrays import ArraySources, Launch, allocate, support_groups
+from .taichi_kernels.layout import LaneSlots, OutputRow
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
-
-_STATE = {"key": None, "arch": None, "kernels": {}}
 
 FAST_MATH = False
 """Taichi's ``fast_math`` (LLVM may reassociate and contract) is off: then a lane group runs
@@ -38,29 +39,69 @@ in either layout, in any lane and any ensemble (docs/scheme.md). Measured cost: 
 the scalar layout, ≈ 5 % for 8 lanes."""
 LAYOUT_ENV = "PANTOTAICHI_LAYOUT"
 """Environment variable that overrides ``EngineConfig.layout == "auto"`` (scalar | lanes | auto)."""
+CPU_ARCHS = ("x64", "arm64")
+KERNEL_CACHE_SIZE = 8
+"""Compiled kernel sets kept per process (:func:`_compiled`), the least recently used dropped
+first: a run needs one, a study or calibration a few (variants × lane widths)."""
+ARCHS = {"cpu": ("cpu",), "gpu": ("cuda", "vulkan", "cpu"), "cuda": ("cuda", "cpu"),
+         "vulkan": ("vulkan", "cpu"), "auto": ("cuda", "vulkan", "cpu")}
+"""Backend name → the Taichi archs tried in order (the last, the CPU, is the fallback)."""
 
 
-def init_backend(backend: str = "cpu", precision: str = "f64") -> str:
-    """Initialise Taichi once per (backend, precision); returns the arch name in use."""
+@dataclasses.dataclass(frozen=True)
+class Backend:
+    """The Taichi runtime that kernels compile for, from :func:`init_backend`: the requested
+    ``name`` (a key of :data:`ARCHS`), ``precision`` (f64 | f32), the ``arch`` in use (x64,
+    arm64, cuda, vulkan, metal) and the CPU ``threads`` of its parallel loops."""
+
+    name: str
+    precision: str
+    arch: str
+    threads: int
+
+    @property
+    def on_cpu(self) -> bool:
+        return self.arch in CPU_ARCHS
+
+
+
+def block_dim(arch: str) -> int:
+    """Threads per block of the ``advance`` loop on ``arch``: 1 lane group per task on a CPU
+    (every core busy), 64 on a GPU."""
+    return 1 if arch in CPU_ARCHS else 64
+
+
+_RUNTIME: Backend | None = None
+"""The :class:`Backend` Taichi is initialised with in this process (None before the first
+:func:`init_backend`). Taichi holds one runtime per process; this mirrors it, so that
+``init_backend`` re-initialises only for another (backend, precision). It enters no compile
+key and no result."""
+
+
+def init_backend(backend: str = "cpu", precision: str = "f64") -> Backend:
+    """Initialise Taichi once per (backend, precision) (``ti.init`` resets the runtime, so a
+    change of either drops every compiled kernel: :func:`_compiled` is cleared); returns the
+    :class:`Backend` in use."""
+    global _RUNTIME
     import taichi as ti
     if precision not in ("f64", "f32"):
         raise ValueError(f"precision must be 'f64' or 'f32', got {precision!r}")
-    archs = {"cpu": [ti.cpu], "gpu": [ti.cuda, ti.vulkan, ti.cpu], "cuda": [ti.cuda, ti.cpu],
-             "vulkan": [ti.vulkan, ti.cpu], "auto": [ti.cuda, ti.vulkan, ti.cpu]}
-    if backend not in archs:
-        raise ValueError(f"unknown backend {backend!r}; choose from {sorted(archs)}")
-    key = (backend, precision)
-    if _STATE["key"] == key:
-        return _STATE["arch"]
+    if backend not in ARCHS:
+        raise ValueError(f"unknown backend {backend!r}; choose from {sorted(ARCHS)}")
+    if _RUNTIME is not None and (_RUNTIME.name, _RUNTIME.precision) == (backend, precision):
+        return _RUNTIME
     fp = ti.f64 if precision == "f64" else ti.f32
     with contextlib.redirect_stdout(sys.stderr):      # ti.init prints "Starting on arch=..."
-        ti.init(arch=archs[backend], default_fp=fp, enable_fallback=True, offline_cache=True,
-                log_level=ti.WARN, fast_math=FAST_MATH)
-    arch = ti.lang.impl.current_cfg().arch.name
+        ti.init(arch=[getattr(ti, a) for a in ARCHS[backend]], default_fp=fp, enable_fallback=True,
+                offline_cache=True, log_level=ti.WARN, fast_math=FAST_MATH)
+    _compiled.cache_clear()
+    _RUNTIME = None
+    cfg = ti.lang.impl.current_cfg()
+    arch = cfg.arch.name
     if precision == "f64" and arch == "metal":
         raise ValueError("the metal backend has no f64: use --precision f32")
-    _STATE.update(key=key, arch=arch, kernels={})
-    return arch
+    _RUNTIME = Backend(backend, precision, arch, int(cfg.cpu_max_num_threads))
+    return _RUNTIME
 
 
 def _constants(model, config) -> dict:
@@ -71,8 +112,7 @@ def _constants(model, config) -> dict:
          "kj": float(p.contact.stiffness), "cj": float(p.contact.damping),
          "mu_spacing": float(model.mu_spacing),
          "rayleigh_alpha": float(line.params.rayleigh_alpha), "rayleigh_beta": float(line.params.rayleigh_beta),
-         "variant": model.variant, "divergence_force": float(config.divergence_force),
-         "block_dim": 1 if _STATE["arch"] in (None, "x64", "arm64") else 64}
+         "variant": model.variant, "divergence_force": float(config.divergence_force)}
     b = model.body
     if model.variant == "multibody":
         # the joint geometry and Baumgarte's gains shape the kernel (sparsity of Φ_q); the
@@ -85,12 +125,23 @@ def _constants(model, config) -> dict:
     return c
 
 
-def _kernels(consts: dict, lanes: int = 1):
+def _frozen(value):
+    """A hashable copy of a constant (lists → tuples, recursively)."""
+    return tuple(_frozen(v) for v in value) if isinstance(value, (list, tuple)) else value
+
+
+@functools.lru_cache(maxsize=KERNEL_CACHE_SIZE)
+def _compiled(consts: tuple, lanes: int, arch: str):
+    """The kernel set of the constants ``consts`` (sorted (name, value) pairs), lane width and
+    arch: the compile key is these three and nothing else (the block size follows from the
+    arch). Cleared by :func:`init_backend` when Taichi re-initialises."""
     from .taichi_kernels.kernels import make_kernels
-    key = (repr(sorted(consts.items())), int(lanes))
-    if key not in _STATE["kernels"]:
-        _STATE["kernels"][key] = make_kernels(consts, lanes)
-    return _STATE["kernels"][key]
+    return make_kernels(dict(consts), lanes, block_dim(arch))
+
+
+def _kernels(consts: dict, lanes: int, backend: Backend):
+    """The (cached) kernels of ``consts`` and ``lanes`` for ``backend``."""
+    return _compiled(_frozen(sorted(consts.items())), int(lanes), backend.arch)
 
 
 def cpu_threads() -> int:
@@ -118,13 +169,13 @@ def auto_lanes(lanes: int, n_instances: int, arch: str, threads: int, work: floa
     return lanes if on_cpu and n_instances >= lanes * threads and repaid else 1
 
 
-def layout_lanes(config: EngineConfig, n_instances: int, arch: str, work: float = math.inf,
+def layout_lanes(config: EngineConfig, n_instances: int, backend: Backend, work: float = math.inf,
                  consts: dict | None = None) -> int:
-    """Lane width W of a run (1: the scalar layout): ``config.layout`` (``auto`` may be
-    overridden by the environment variable ``PANTOTAICHI_LAYOUT`` = scalar | lanes | auto,
-    e.g. on a machine with a cold compile cache), ``config.lanes`` for ``lanes``. ``work``
-    (instance-steps) and ``consts`` (the kernel's compile-time constants) let ``auto`` weigh a
-    cold compile; without them it answers as if the lane kernel were compiled."""
+    """Lane width W of a run (1: the scalar layout) on ``backend``: ``config.layout`` (``auto``
+    may be overridden by the environment variable ``PANTOTAICHI_LAYOUT`` = scalar | lanes |
+    auto, e.g. on a machine with a cold compile cache), ``config.lanes`` for ``lanes``.
+    ``work`` (instance-steps) and ``consts`` (the kernel's compile-time constants) let ``auto``
+    weigh a cold compile; without them it answers as if the lane kernel were compiled."""
     layout = config.layout
     if layout == "auto":
         layout = os.environ.get(LAYOUT_ENV, "auto").strip().lower() or "auto"
@@ -134,114 +185,77 @@ def layout_lanes(config: EngineConfig, n_instances: int, arch: str, work: float 
         return 1
     if layout == "lanes":
         return int(config.lanes)
-    compiled = consts is None or lanecache.is_compiled(lanecache.kernel_key(consts, int(config.lanes)))
-    return auto_lanes(int(config.lanes), n_instances, arch, cpu_threads() if arch in ("x64", "arm64") else 1,
-                      work, compiled)
-
-
-def _support_groups(model):
-    """The distinct support factors and each instance's group index into them (the one
-    numbering of the beam factors and of the lane slots)."""
-    return np.unique(model.support_factor, return_inverse=True)
-
-
-def _beam_arrays(model, dt):
-    """Banded K and the Cholesky factor of S = M + h/2 C + h²/4 K per support-factor group."""
-    line = model.line
-    factors, _group = _support_groups(model)
-    kband = np.stack([line.stiffness_band(f) for f in factors])
-    sfac = np.stack([cholesky_banded(line.mass_band + dt / 2 * line.damping_band(f)
-                                     + dt**2 / 4 * line.stiffness_band(f), lower=True) for f in factors])
-    mfac = cholesky_banded(line.mass_band, lower=True)[None]
-    sfac[:, 0], mfac[:, 0] = 1.0 / sfac[:, 0], 1.0 / mfac[:, 0]   # kernels multiply by 1/L_jj
-    return kband, sfac, line.mass_band[None], mfac
-
-
-def _ndarray(ti, arr, real):
-    a = ti.ndarray(dtype=real if arr.dtype.kind == "f" else ti.i32, shape=arr.shape)
-    a.from_numpy(arr.astype(np.float64 if real == ti.f64 else np.float32) if arr.dtype.kind == "f"
-                 else arr.astype(np.int32))
-    return a
-
-
-def _lane_ndarray(ti, arr, real):
-    """An ndarray of lane vectors from a (n_groups, m, W) array (``LaneSlots.to_lanes``)."""
-    a = ti.Vector.ndarray(arr.shape[2], real, shape=arr.shape[:2])
-    a.from_numpy(arr.astype(np.float64 if real == ti.f64 else np.float32))
-    return a
-
-
-ADVANCE_ARRAYS = ("qp", "vp", "qc", "vc", "qc0", "w", "x", "des", "mu", "rough", "group", "sfac", "kband",
-                  "mband", "mfac", "dead", "out", "snap", "run")
-"""The ndarray arguments of the ``advance`` kernel, in order (taichi_kernels/kernels.py)."""
-
-
-def _advance_arrays(ti, model, dt, real, state, n_rec, n_snap, slots: LaneSlots) -> list:
-    """The ``advance`` kernel's ndarrays (in :data:`ADVANCE_ARRAYS` order) for the start
-    ``state`` = (q_p, q̇_p, q_c, q̇_c) (per instance), room for ``n_rec`` output rows and
-    ``n_snap`` snapshots per slot, instances in the lanes of ``slots``."""
-    n_slots, nnode = len(slots.slots), model.line.n_dof // 2
-    kband, sfac, mband, mfac = _beam_arrays(model, dt)
-    arrays = dict(zip(("qp", "vp", "qc", "vc"), state))
-    arrays.update(qc0=model.qc0, w=np.zeros_like(model.qc0), x=np.zeros_like(model.qc0), des=design_matrix(model))
-    arrays = {name: _lane_ndarray(ti, slots.to_lanes(a), real) for name, a in arrays.items()}
-    plain = dict(mu=np.asarray(model.mu)[slots.slots], rough=np.asarray(model.roughness)[slots.slots],
-                 group=slots.group, sfac=sfac, kband=kband, mband=mband, mfac=mfac,
-                 dead=np.zeros(n_slots, np.int32), out=np.zeros((n_slots, n_rec, OutputRow(model.n_contacts).width)),
-                 snap=np.zeros((n_slots, n_snap, nnode)), run=run_vector(model))
-    arrays.update({name: _ndarray(ti, a, real) for name, a in plain.items()})
-    return [arrays[name] for name in ADVANCE_ARRAYS]
+    lanes = int(config.lanes)
+    compiled = consts is None or lanecache.is_compiled(lanecache.kernel_key(consts, lanes, backend))
+    return auto_lanes(lanes, n_instances, backend.arch, backend.threads if backend.on_cpu else 1, work, compiled)
 
 
 def _slots(model, lanes: int, order=None) -> LaneSlots:
-    """The instances' lane slots, grouped by support factor (:func:`_support_groups`)."""
-    return LaneSlots(_support_groups(model)[1], lanes, order)
+    """The instances' lane slots, grouped by support factor (:func:`~.arrays.support_groups`)."""
+    return LaneSlots(support_groups(model)[1], lanes, order)
 
 
-def _stride(consts: dict, n_groups: int) -> int:
-    """Iterations per lane group of the ``advance`` loop (see its comment): spreads a small
-    ensemble over the CPU's cores; 1 on a GPU."""
-    return 1 if consts["block_dim"] > 1 else max(1, -(-2048 // n_groups))
+CPU_SPREAD = 2048
+"""Iterations of the ``advance`` loop a small ensemble is spread over on a CPU (see
+``kernels.advance``): Taichi's CPU backend hands out the outer range in blocks of several
+hundred iterations, so fewer lane groups than this would run on one core."""
+
+
+def _stride(backend: Backend, n_groups: int) -> int:
+    """Iterations per lane group of the ``advance`` loop: spreads a small ensemble over the
+    CPU's cores (:data:`CPU_SPREAD`); 1 on a GPU."""
+    return max(1, -(-CPU_SPREAD // n_groups)) if backend.on_cpu else 1
+
+
+class Advanced(NamedTuple):
+    """What :func:`advance_states` returns, per instance."""
+
+    state: tuple
+    """(q_p, q̇_p, q_c, q̇_c) after the steps ((N, n_p), (N, n_dof))."""
+    diverged: np.ndarray
+    """(N,) bool: the instance failed the divergence test (and stopped there)."""
+    failed_step: np.ndarray
+    """(N,) int: index (from 0, the first step) of the step whose result failed the test;
+    meaningful where ``diverged``."""
+
+
+def _layout(model, config: EngineConfig, work: float = math.inf):
+    """Backend, compile-time constants and lane width of a run of ``model`` (``work``: its
+    instance-steps, for the ``auto`` layout's weighing of a cold compile; inf: not weighed)."""
+    backend = init_backend(config.backend, config.precision)
+    consts = _constants(model, config)
+    lanes = layout_lanes(config, model.n_instances, backend, work, consts if math.isfinite(work) else None)
+    return backend, consts, lanes
 
 
 def advance_states(model, state, t: float, n_steps: int, config: EngineConfig | None = None, *,
-                   order=None):
+                   order=None) -> Advanced:
     """Run the ``advance`` kernel ``n_steps`` steps of ``config.dt`` from ``state`` =
     (q_p, q̇_p, q_c, q̇_c) (N, ·) at time t [s], recording nothing, in the layout of ``config``
-    (``order``: see :class:`LaneSlots`).
-
-    Returns the new state and ``dead`` (N,) (1 + index of the step an instance failed the
-    divergence test at, 0 if it did not): the Taichi twin of repeated
-    :func:`~pantotaichi.engines.numpy_engine.imex_step`, for the step-parity tests.
-    """
+    (``order``: see :class:`LaneSlots`): the Taichi twin of repeated
+    :func:`~pantotaichi.engines.numpy_engine.imex_step`, for the step-parity tests."""
     import taichi as ti
     config = config or EngineConfig()
-    arch = init_backend(config.backend, config.precision)
-    consts = _constants(model, config)
-    lanes = layout_lanes(config, model.n_instances, arch)
-    kern, slots = _kernels(consts, lanes), _slots(model, lanes, order)
-    args = _advance_arrays(ti, model, config.dt, kern["real"], state, 1, 1, slots)
-    kern["advance"](n_steps, 0, t, config.dt, n_steps + 1, 0, 0, 0, _stride(consts, slots.n_groups), *args)
+    backend, consts, lanes = _layout(model, config)
+    kern, slots = _kernels(consts, lanes, backend), _slots(model, lanes, order)
+    pack = kern.advance_arrays(**allocate("advance", ArraySources(model, tuple(state), slots, config.dt), kern.real))
+    launch = Launch(n_steps=n_steps, step0=0, t_start=t, dt=config.dt, stride=_stride(backend, slots.n_groups))
+    kern.advance(pack, kern.launch(**launch.values()))
     ti.sync()
-    new = tuple(slots.from_lanes(args[i].to_numpy()) for i in range(4))
-    return new, args[ADVANCE_ARRAYS.index("dead")].to_numpy()[slots.first]
+    new = tuple(slots.from_lanes(pack[name].to_numpy()) for name in ("qp", "vp", "qc", "vc"))
+    alive, failed = (pack[name].to_numpy()[slots.first] for name in ("alive", "failed_step"))
+    return Advanced(new, alive == 0, failed)
 
 
 def evaluate_states(model, t: float, state, config: EngineConfig | None = None) -> tuple:
     """q̈_p (N, n_p), contact forces F (N, k) and beam loads Q_c (N, n_dof) of the ``evaluate``
     kernel at ``state`` = (q_p, q̇_p, q_c, q̇_c) and time t [s] (the right-hand-side parity test)."""
-    import taichi as ti
     config = config or EngineConfig()
-    arch = init_backend(config.backend, config.precision)
-    lanes = layout_lanes(config, model.n_instances, arch)
-    kern, slots = _kernels(_constants(model, config), lanes), _slots(model, lanes)
-    n = model.n_instances
-    lane_in = [*state, design_matrix(model)]
-    outs = [np.zeros((n, model.n_coords)), np.zeros((n, model.n_contacts)), np.zeros((n, model.line.n_dof))]
-    lane_args = [_lane_ndarray(ti, slots.to_lanes(a), kern["real"]) for a in lane_in + outs]
-    tabs = [_ndarray(ti, np.asarray(a)[slots.slots], kern["real"]) for a in (model.mu, model.roughness)]
-    kern["evaluate"](t, *lane_args[:5], *tabs, *lane_args[5:], _ndarray(ti, run_vector(model), kern["real"]))
-    return tuple(slots.from_lanes(a.to_numpy()) for a in lane_args[5:])
+    backend, consts, lanes = _layout(model, config)
+    kern, slots = _kernels(consts, lanes, backend), _slots(model, lanes)
+    pack = kern.evaluate_arrays(**allocate("evaluate", ArraySources(model, tuple(state), slots, config.dt), kern.real))
+    kern.evaluate(t, pack)
+    return tuple(slots.from_lanes(pack[name].to_numpy()) for name in ("acc", "force", "load"))
 
 
 def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool = False,
@@ -251,66 +265,85 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
     import taichi as ti
     config = config or EngineConfig()
     plan = step_plan(model.timeline, config.dt)
-    arch = init_backend(config.backend, config.precision)
-    consts = _constants(model, config)
-    lanes = layout_lanes(config, model.n_instances, arch, model.n_instances * plan.n_steps, consts)
+    backend, consts, lanes = _layout(model, config, work=model.n_instances * plan.n_steps)
     t0 = time.perf_counter()
-    kern, slots = _kernels(consts, lanes), _slots(model, lanes, order)
+    kern, slots = _kernels(consts, lanes, backend), _slots(model, lanes, order)
     snap_every = max(int(config.snapshot_every), 0)
     per_launch = _launch_steps(config, plan, snap_every)
     n_rec = per_launch // plan.rec_every
-    n_snap = n_rec // snap_every if snap_every else 1
     state = (model.q_start, np.zeros_like(model.q_start), model.qc_start, np.zeros_like(model.qc_start))
-    args = _advance_arrays(ti, model, plan.dt, kern["real"], state, n_rec, n_snap, slots)
-    stride = _stride(consts, slots.n_groups)
-    kern["advance"](0, 0, plan.t_start, plan.dt, plan.rec_every, snap_every, 0, 0, stride, *args)   # compile
+    sources = ArraySources(model, state, slots, plan.dt, n_rec, n_rec // snap_every if snap_every else 1)
+    base = Launch(n_steps=0, step0=0, t_start=plan.t_start, dt=plan.dt, stride=_stride(backend, slots.n_groups),
+                  record=True, rec_every=plan.rec_every, snapshot=snap_every > 0, snap_every=max(snap_every, 1))
+    run = _Launches(model, plan, kern, kern.advance_arrays(**allocate("advance", sources, kern.real)), slots, base,
+                    per_launch)
+    run.launch(0, 0)                      # compiles (or loads from Taichi's offline cache)
     ti.sync()
     compile_s = time.perf_counter() - t0
     if lanes > 1:
-        lanecache.mark_compiled(lanecache.kernel_key(consts, lanes))
-    run = _run_launches(model, plan, kern, args, slots, stride, per_launch, snap_every, progress, on_chunk)
-    dead = run["dead"]
-    reasons = [reason(plan.time(d - 1), plan.dt) if d else "" for d in dead]
-    meta = {"engine": "taichi", "backend": arch, "dt": plan.dt, "precision": config.precision,
-            "wall_s": run["wall_s"], "cpu_s": run["cpu_s"], "compile_s": compile_s, "n_instances": model.n_instances,
+        lanecache.mark_compiled(lanecache.kernel_key(consts, lanes, backend))
+    out = run.all(progress, on_chunk)
+    diverged = out["diverged"]
+    reasons = [reason(plan.time(k + 1), plan.dt) if d else "" for d, k in zip(diverged, out["failed_step"])]
+    meta = {"engine": "taichi", "backend": backend.arch, "dt": plan.dt, "precision": config.precision,
+            "wall_s": out["wall_s"], "cpu_s": out["cpu_s"], "compile_s": compile_s, "n_instances": model.n_instances,
             "layout": "lanes" if lanes > 1 else "scalar", "lanes": lanes, "n_slots": len(slots.slots),
             "scheme": "imex-heun-trapezoidal", "order": 2}
-    return build_results(model, plan, run["rec"], run["snaps"], snap_every, dead > 0, reasons, meta, extended,
+    return build_results(model, plan, out["rec"], out["snaps"], snap_every, diverged, reasons, meta, extended,
                          config.keep_histories)
 
 
-def _run_launches(model, plan, kern, args, slots, stride, per_launch, snap_every, progress, on_chunk) -> dict:
-    """The launches of a run: samples and snapshots decoded per instance after each, handed
-    to the live callback; the histories, ``dead`` (N,), wall and process CPU time [s]."""
-    import taichi as ti
-    arrays = dict(zip(ADVANCE_ARRAYS, args))
-    rec, snaps = _initial_samples(model, snap_every)
-    emitter = ChunkEmitter(model, on_chunk)
-    snap_times = emitter.t[::max(snap_every, 1)]
-    start, cpu0 = time.perf_counter(), time.process_time()
-    done = 0
-    while done < plan.n_steps:
-        steps = min(per_launch, plan.n_steps - done)
-        sample0 = done // plan.rec_every + 1
-        snap0 = (done // plan.rec_every) // snap_every + 1 if snap_every else 0
-        kern["advance"](steps, done, plan.t_start, plan.dt, plan.rec_every, snap_every, sample0, snap0, stride,
-                        *args)
-        ti.sync()
-        done += steps
-        out = arrays["out"].to_numpy()[slots.first, : steps // plan.rec_every]
-        OutputRow(model.n_contacts).append_rows(out, rec)
-        if snaps is not None:
-            m = (done // plan.rec_every) // snap_every + 1 - len(snaps)
-            snaps.extend(np.transpose(arrays["snap"].to_numpy()[slots.first, :m], (1, 0, 2)))
-        dead = arrays["dead"].to_numpy()[slots.first]
-        emitter.emit(rec, snaps, dead > 0, snap_times)
-        if progress is not None:
-            progress(done, plan.n_steps)
-    wall, cpu = time.perf_counter() - start, time.process_time() - cpu0
-    recs = {k: np.stack(v, axis=1) for k, v in rec.items()}
-    snap_arr = np.stack(snaps, axis=1) if snaps is not None else None
-    return {"rec": recs, "snaps": snap_arr, "dead": arrays["dead"].to_numpy()[slots.first], "wall_s": wall,
-            "cpu_s": cpu}
+@dataclasses.dataclass
+class _Launches:
+    """The ``advance`` launches of one run: the kernels ``kern`` and their arrays ``pack`` (an
+    argpack), the lane ``slots``, the ``base`` launch (everything but the steps and the first
+    sample and snapshot of each launch) and the steps ``per_launch``."""
+
+    model: object
+    plan: object
+    kern: object
+    pack: object
+    slots: LaneSlots
+    base: Launch
+    per_launch: int
+
+    def launch(self, steps: int, done: int) -> None:
+        """``steps`` steps from step ``done`` (a multiple of the sample interval)."""
+        b = self.base
+        sample0 = done // b.rec_every + 1
+        snap0 = (done // b.rec_every) // b.snap_every + 1 if b.snapshot else 0
+        launch = dataclasses.replace(b, n_steps=steps, step0=done, sample0=sample0, snap0=snap0)
+        self.kern.advance(self.pack, self.kern.launch(**launch.values()))
+
+    def all(self, progress, on_chunk) -> dict:
+        """Every launch of the run: samples and snapshots decoded per instance after each,
+        handed to the live callback; the histories, ``diverged`` and ``failed_step`` (N,),
+        wall and process CPU time [s]."""
+        import taichi as ti
+        model, plan, first = self.model, self.plan, self.slots.first
+        snap_every = self.base.snap_every if self.base.snapshot else 0
+        rec, snaps = _initial_samples(model, snap_every)
+        emitter = ChunkEmitter(model, on_chunk)
+        snap_times = emitter.t[::max(snap_every, 1)]
+        start, cpu0 = time.perf_counter(), time.process_time()
+        done = 0
+        while done < plan.n_steps:
+            steps = min(self.per_launch, plan.n_steps - done)
+            self.launch(steps, done)
+            ti.sync()
+            done += steps
+            OutputRow(model.n_contacts).append_rows(self.pack["out"].to_numpy()[first, : steps // plan.rec_every], rec)
+            if snaps is not None:
+                m = (done // plan.rec_every) // snap_every + 1 - len(snaps)
+                snaps.extend(np.transpose(self.pack["snap"].to_numpy()[first, :m], (1, 0, 2)))
+            emitter.emit(rec, snaps, self.pack["alive"].to_numpy()[first] == 0, snap_times)
+            if progress is not None:
+                progress(done, plan.n_steps)
+        wall, cpu = time.perf_counter() - start, time.process_time() - cpu0
+        return {"rec": {k: np.stack(v, axis=1) for k, v in rec.items()},
+                "snaps": np.stack(snaps, axis=1) if snaps is not None else None,
+                "diverged": self.pack["alive"].to_numpy()[first] == 0,
+                "failed_step": self.pack["failed_step"].to_numpy()[first], "wall_s": wall, "cpu_s": cpu}
 
 
 def _launch_steps(config, plan, snap_every) -> int:

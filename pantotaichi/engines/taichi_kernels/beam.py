@@ -61,41 +61,43 @@ def make_scatter(kt, ops):
 
 
 def make_beam_stages(c: dict, kt, ops):
-    """The beam's part of one step (same arrays as the ``advance`` kernel):
+    """The beam's part of one step, on the arrays ``a`` of the ``advance`` kernel (``arrays.py``):
 
-    ``implicit_stage``: S v² = (1 − α h/2) M v − K[(β h/2 + h²/4) v + h (q − q0)] + h Q¹
-    (``cw`` = β h/2 + h²/4), then q_c ← q_c + h/2 (v_c + v²), v_c ← v², x ← 0;
-    ``load_change``: x ← M⁻¹ (Q² − Q¹);  ``finish``: v_c ← v_c + h/2 x. Lanes not ``alive``
-    keep their q_c, v_c (``lanes.keep``).
+    ``implicit_stage(a, g, grp, alive, dt, el, nm, F)``:
+    S v² = (1 − α h/2) M v − K[(β h/2 + h²/4) v + h (q − q0)] + h Q¹, then
+    q_c ← q_c + h/2 (v_c + v²), v_c ← v², x ← 0;
+    ``load_change(a, g, el2, nm2, F2, el1, nm1, F1)``: x ← M⁻¹ (Q² − Q¹);
+    ``finish(a, g, alive, dt)``: v_c ← v_c + h/2 x. Lanes not ``alive`` keep their q_c, v_c
+    (``lanes.keep``). h = ``dt`` [s]; ``el``, ``nm``, ``F``: the contacts' elements, shape
+    functions and forces (``contact.py``).
     """
-    alpha, lane, keep = c["rayleigh_alpha"], kt.lane, ops.keep
+    alpha, beta, lane, keep = c["rayleigh_alpha"], c["rayleigh_beta"], kt.lane, ops.keep
     scatter = make_scatter(kt, ops)
 
     @ti.func
-    def implicit_stage(g, grp, alive, dt, cw, el, nm, F, qc: ti.template(), vc: ti.template(),
-                       qc0: ti.template(), w: ti.template(), x: ti.template(), kband: ti.template(),
-                       mband: ti.template(), sfac: ti.template()):
-        nd = qc.shape[1]
+    def implicit_stage(a: ti.template(), g, grp, alive, dt, el, nm, F):
+        cw = 0.5 * dt * beta + 0.25 * dt * dt
+        nd = a.qc.shape[1]
         for i in range(nd):
-            w[g, i] = cw * vc[g, i] + dt * (qc[g, i] - qc0[g, i])
+            a.w[g, i] = cw * a.vc[g, i] + dt * (a.qc[g, i] - a.qc0[g, i])
         for i in range(nd):
-            x[g, i] = (1.0 - 0.5 * alpha * dt) * band_mv(mband, 0, vc, g, i) - band_mv(kband, grp, w, g, i)
-        scatter(x, g, el, nm, F, dt)
-        band_solve(sfac, grp, x, g)
+            a.x[g, i] = (1.0 - 0.5 * alpha * dt) * band_mv(a.mband, 0, a.vc, g, i) - band_mv(a.kband, grp, a.w, g, i)
+        scatter(a.x, g, el, nm, F, dt)
+        band_solve(a.sfac, grp, a.x, g)
         for i in range(nd):
-            qc[g, i] = keep(alive, qc[g, i] + 0.5 * dt * (vc[g, i] + x[g, i]), qc[g, i])
-            vc[g, i] = keep(alive, x[g, i], vc[g, i])
-            x[g, i] = lane(0.0)
+            a.qc[g, i] = keep(alive, a.qc[g, i] + 0.5 * dt * (a.vc[g, i] + a.x[g, i]), a.qc[g, i])
+            a.vc[g, i] = keep(alive, a.x[g, i], a.vc[g, i])
+            a.x[g, i] = lane(0.0)
 
     @ti.func
-    def load_change(g, el2, nm2, F2, el1, nm1, F1, x: ti.template(), mfac: ti.template()):
-        scatter(x, g, el2, nm2, F2, 1.0)
-        scatter(x, g, el1, nm1, F1, -1.0)
-        band_solve(mfac, 0, x, g)
+    def load_change(a: ti.template(), g, el2, nm2, F2, el1, nm1, F1):
+        scatter(a.x, g, el2, nm2, F2, 1.0)
+        scatter(a.x, g, el1, nm1, F1, -1.0)
+        band_solve(a.mfac, 0, a.x, g)
 
     @ti.func
-    def finish(g, alive, dt, vc: ti.template(), x: ti.template()):
-        for i in range(vc.shape[1]):
-            vc[g, i] = keep(alive, vc[g, i] + 0.5 * dt * x[g, i], vc[g, i])
+    def finish(a: ti.template(), g, alive, dt):
+        for i in range(a.vc.shape[1]):
+            a.vc[g, i] = keep(alive, a.vc[g, i] + 0.5 * dt * a.x[g, i], a.vc[g, i])
 
     return implicit_stage, load_change, finish, scatter

@@ -1,10 +1,11 @@
 """Kernel pieces of the moving contacts (SPEC §2.1, §2.3); twin of ``model/contact.py`` and
 ``model/dynamics.contacts``.
 
-Per lane group g (``lanes.py``): the beam arrays (``qc``, ``vc``, ndarrays of lanes) are read
-through :func:`make_wire_dot` at each lane's own element, the design matrix as
-``des[g, column]``, the sampled profiles (μ, roughness: one row per instance slot) by
-gathers; the pantograph state ``q``, ``v`` ((n_p, W) matrices) comes in as values.
+Per lane group g (``lanes.py``), from the kernel arrays ``a`` (``arrays.py``): the beam arrays
+(``a.qc``, ``a.vc``, ndarrays of lanes) are read through :func:`make_wire_dot` at each lane's
+own element, the design matrix as ``a.des[g, column]``, the sampled profiles (``a.mu``,
+``a.rough``: one row per instance slot) by gathers; the pantograph state ``q``, ``v``
+((n_p, W) matrices) comes in as values.
 """
 
 import taichi as ti
@@ -73,36 +74,39 @@ def make_strip_offset(c: dict):
 
 
 def make_one_contact(c: dict, kt, ops):
-    """``one_contact(...)`` → F, μF, element, shape functions, μ, wire height of one contact
-    at position s [m] for the contact point's height ``ys`` and velocity ``vs`` (lanes)."""
+    """``one_contact(a, g, s, ys, vs, speed, moving, le)`` → F, μF, element, shape functions,
+    μ, wire height of one contact of the lanes of group g at position s [m] for the contact
+    point's height ``ys`` [m] and velocity ``vs`` [m/s] (lanes), train ``speed`` [m/s],
+    ``moving`` (t ≥ t_r), element length ``le`` [m]; the beam and profiles from ``a``."""
     wire0, kj, cj, lane = c["wire_height"], c["kj"], c["cj"], kt.lane
     interp, wire_dot = make_interp(c["mu_spacing"], ops), make_wire_dot(ops)
 
     @ti.func
-    def wire_velocity(g, b, xi, n, qc: ti.template(), vc: ti.template(), speed, slope, moving, le):
+    def wire_velocity(a: ti.template(), g, b, xi, n, speed, slope, moving):
         """ẏ of the wire under the moving contact: Nᵀ v_c, plus V d(Nᵀq_c)/ds + V r'(s) while running."""
-        ycd = wire_dot(vc, g, b, n)
+        ycd = wire_dot(a.vc, g, b, n)
         if moving:
-            ycd += speed / le * wire_dot(qc, g, b, hermite_slope(xi, le)) + speed * slope
+            le = a.run[Run.ELEMENT_LENGTH]
+            ycd += speed / le * wire_dot(a.qc, g, b, hermite_slope(xi, le)) + speed * slope
         return ycd
 
     @ti.func
-    def one_contact(g, s, ys, vs, speed, moving, qc: ti.template(), vc: ti.template(),
-                    mu: ti.template(), rough: ti.template(), le, n_elements):
+    def one_contact(a: ti.template(), g, s, ys, vs, speed, moving, le):
+        n_elements = a.qc.shape[1] // 2 - 1
         e = ti.min(ti.max(ti.cast(ti.floor(s / le), ti.i32), 0), n_elements - 1)
         xi = s / le - e
         n = hermite(xi, le)
         b = 2 * e
         # statements in the order of the numpy twin and of earlier kernels (the order fixes
         # the rounding under fast math, docs/scheme.md)
-        yc = wire_dot(qc, g, b, n)
-        r, slope = interp(rough, g, s)
+        yc = wire_dot(a.qc, g, b, n)
+        r, slope = interp(a.rough, g, s)
         delta = ys - (wire0 + yc + r)
         f = kj * delta
         if ti.static(cj > 0):
-            f += cj * (vs - wire_velocity(g, b, xi, n, qc, vc, speed, slope, moving, le))
+            f += cj * (vs - wire_velocity(a, g, b, xi, n, speed, slope, moving))
         force = ti.select(delta > 0, ti.max(f, 0.0), 0.0)     # unilateral: per lane, no branch
-        m, _slope = interp(mu, g, s)
+        m, _slope = interp(a.mu, g, s)
         wire = wire0 + yc + r
         fric = lane(0.0)
         if moving:
@@ -113,29 +117,30 @@ def make_one_contact(c: dict, kt, ops):
 
 
 def make_contact(c: dict, kt, ops):
-    """``contact(g, t, q, v, des, qc, vc, mu, rough, run)`` → F, friction μF (0 before t_r),
-    elements (i32), shape functions (rows 4i..4i+3 for contact i), μ, positions s and wire
-    heights of the k contacts of every lane of group g ((k, W) or (4k, W) matrices)."""
+    """``contact(a, g, t, q, v)`` → F, friction μF (0 before t_r), elements (i32), shape
+    functions (rows 4i..4i+3 for contact i), μ, positions s and wire heights of the k contacts
+    of every lane of group g ((k, W) or (4k, W) matrices) at time t [s] for the pantograph
+    state q, v ((n_p, W)); the beam (``a.qc``, ``a.vc``), design (``a.des``), profiles
+    (``a.mu``, ``a.rough``) and run vector (``a.run``) from the kernel arrays ``a``."""
     cols = DESIGN[c["variant"]]
     k, real, W, coords = kt.k, kt.real, kt.W, kt.contact_coords
     offset = make_strip_offset(c)
     one_contact = make_one_contact(c, kt, ops)
 
     @ti.func
-    def contact(g, t, q, v, des: ti.template(), qc: ti.template(), vc: ti.template(), mu: ti.template(),
-                rough: ti.template(), run: ti.template()):
-        speed = des[g, cols.SPEED]
-        le = run[Run.ELEMENT_LENGTH]
-        moving = t >= run[Run.T_RUN]
-        travel = speed * ti.max(t - run[Run.T_RUN], 0.0)
+    def contact(a: ti.template(), g, t, q, v):
+        speed = a.des[g, cols.SPEED]
+        le = a.run[Run.ELEMENT_LENGTH]
+        moving = t >= a.run[Run.T_RUN]
+        travel = speed * ti.max(t - a.run[Run.T_RUN], 0.0)
         force, fric = ti.Matrix.zero(real, k, W), ti.Matrix.zero(real, k, W)
         muv, sv, wire = ti.Matrix.zero(real, k, W), ti.Matrix.zero(real, k, W), ti.Matrix.zero(real, k, W)
         el = ti.Matrix.zero(ti.i32, k, W)
         nm = ti.Matrix.zero(real, 4 * k, W)
         for i in ti.static(range(k)):
-            s = run[Run.S0] + travel + offset(i, des, g)
-            f_i, fr_i, e_i, n, m_i, wire_i = one_contact(g, s, q[coords[i], :], v[coords[i], :], speed, moving, qc,
-                                                         vc, mu, rough, le, qc.shape[1] // 2 - 1)
+            s = a.run[Run.S0] + travel + offset(i, a.des, g)
+            f_i, fr_i, e_i, n, m_i, wire_i = one_contact(a, g, s, q[coords[i], :], v[coords[i], :], speed, moving,
+                                                         le)
             force[i, :] = f_i
             fric[i, :] = fr_i
             el[i, :] = e_i

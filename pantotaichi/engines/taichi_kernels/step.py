@@ -10,16 +10,15 @@ from .layout import OutputRow
 
 
 def make_imex_step(kt, contact, panto_acc, beam_stages):
-    """``imex_step(...)`` → q_p, q̇_p at t + h and the stage-2 contact forces, wire heights,
-    μ and positions; advances the beam arrays in place (lanes not ``alive`` keep theirs)."""
+    """``imex_step(a, g, grp, alive, t, dt, q, v)`` → q_p, q̇_p at t + h, the stage-2 contact
+    forces and ``strips`` = (wire heights, μ, positions) at stage 2; advances the beam arrays
+    of ``a`` in place (lanes not ``alive`` keep theirs). ``grp``: the lane group's support
+    group, t [s] the step's start, h = ``dt`` [s]."""
     real, n_p, k, W = kt.real, kt.n_p, kt.k, kt.W
     implicit_stage, load_change, finish, _scatter = beam_stages
 
     @ti.func
-    def imex_step(g, grp, alive, t, dt, cw, q, v, des: ti.template(), qc: ti.template(), vc: ti.template(),
-                  qc0: ti.template(), w: ti.template(), x: ti.template(), kband: ti.template(), mband: ti.template(),
-                  sfac: ti.template(), mfac: ti.template(), mu: ti.template(), rough: ti.template(),
-                  run: ti.template()):
+    def imex_step(a: ti.template(), g, grp, alive, t, dt, q, v):
         a1, F1 = ti.Matrix.zero(real, n_p, W), ti.Matrix.zero(real, k, W)
         el1, nm1 = ti.Matrix.zero(ti.i32, k, W), ti.Matrix.zero(real, 4 * k, W)
         q2, v2, q_new, v_new = q, v, q, v
@@ -31,88 +30,92 @@ def make_imex_step(kt, contact, panto_acc, beam_stages):
             qs, vs = q, v
             if stage == 1:
                 qs, vs = q2, v2
-            F, fr, el, nm, muv, sv, wire = contact(g, ts, qs, vs, des, qc, vc, mu, rough, run)
-            a = panto_acc(g, ts, qs, vs, F, fr, des, run)
+            F, fr, el, nm, muv, sv, wire = contact(a, g, ts, qs, vs)
+            acc = panto_acc(g, ts, qs, vs, F, fr, a.des, a.run)
             if stage == 0:      # stage 1 forces; implicit beam; Heun predictor of the pantograph
-                implicit_stage(g, grp, alive, dt, cw, el, nm, F, qc, vc, qc0, w, x, kband, mband, sfac)
-                a1, F1, el1, nm1 = a, F, el, nm
+                implicit_stage(a, g, grp, alive, dt, el, nm, F)
+                a1, F1, el1, nm1 = acc, F, el, nm
                 q2 = q + dt * v
-                v2 = v + dt * a
+                v2 = v + dt * acc
             else:               # stage 2 forces; trapezoidal pantograph; beam velocity correction
                 q_new = q + 0.5 * dt * (v + v2)
-                v_new = v + 0.5 * dt * (a1 + a)
-                load_change(g, el, nm, F, el1, nm1, F1, x, mfac)
+                v_new = v + 0.5 * dt * (a1 + acc)
+                load_change(a, g, el, nm, F, el1, nm1, F1)
                 F2, wire2, mu2, s2 = F, wire, muv, sv
-        finish(g, alive, dt, vc, x)
-        return q_new, v_new, F2, wire2, mu2, s2
+        finish(a, g, alive, dt)
+        return q_new, v_new, F2, (wire2, mu2, s2)
 
     return imex_step
 
 
 def make_divergence_check(c: dict, kt):
-    """``diverged(g, q, v, F, qc)`` → per lane 1 when the state after a step is out of the
-    bounds of :mod:`pantotaichi.engines.divergence` (NaN included), else 0."""
+    """``diverged(a, g, q, v, F)`` → per lane 1 when the state after a step (q, v, the beam
+    ``a.qc``, contact forces F) is out of the bounds of :mod:`pantotaichi.engines.divergence`
+    (NaN included), else 0."""
     max_q, max_v = divergence.MAX_PANTOGRAPH_COORDINATE, divergence.MAX_PANTOGRAPH_VELOCITY
     max_w, max_f = divergence.MAX_WIRE_DISPLACEMENT, c["divergence_force"]
     n_p, k, ilane = kt.n_p, kt.k, kt.ilane
 
     @ti.func
-    def diverged(g, q, v, F, qc: ti.template()):
+    def diverged(a: ti.template(), g, q, v, F):
         ok = ilane(1)       # every test is written |x| <= bound: NaN fails it
         for j in ti.static(range(n_p)):
             ok &= (ti.abs(q[j, :]) <= max_q) & (ti.abs(v[j, :]) <= max_v)
         for i in ti.static(range(k)):
             ok &= ti.abs(F[i, :]) <= max_f
-        for node in range(qc.shape[1] // 2):    # displacement dofs only (odd dofs are slopes)
-            ok &= ti.abs(qc[g, 2 * node]) <= max_w
+        for node in range(a.qc.shape[1] // 2):    # displacement dofs only (odd dofs are slopes)
+            ok &= ti.abs(a.qc[g, 2 * node]) <= max_w
         return 1 - ok
 
     return diverged
 
 
 def make_record(c: dict, kt, contact):
-    """``record(...)``: the output row of sample ``row`` of every lane with ``writes[l] == 1``
-    at the new state (t, q, v, beam), and the beam snapshot when ``sample`` is a multiple of
-    ``snap_every``."""
+    """``record_row(a, g, writes, row, t, q, v, strips)``: row ``row`` of ``a.out`` for every
+    lane with ``writes[l] == 1`` at the new state (t [s], q, v, the beam; ``strips``: the
+    stage-2 wire heights, μ, positions of ``imex_step``); ``record_snapshot(a, launch, g,
+    writes, sample)``: the beam snapshot when ``launch.snapshot`` and ``sample`` is a multiple
+    of ``launch.snap_every``."""
     row_of, kj, cj = OutputRow(kt.k), c["kj"], c["cj"]
     k, real, W, coords, pitch = kt.k, kt.real, kt.W, kt.contact_coords, kt.pitch
     has_pitch = pitch is not None
 
     @ti.func
-    def sample_forces(g, t, q, v, des: ti.template(), qc: ti.template(), vc: ti.template(), mu: ti.template(),
-                      rough: ti.template(), run: ti.template(), wire2, mu2, s2):
+    def sample_forces(a: ti.template(), g, t, q, v, strips):
         # the beam is already final at stage 2, so only the strip heights change (the damped
         # law needs the full contact call)
+        wire2, mu2, s2 = strips
         F, muv, sv = ti.Matrix.zero(real, k, W), mu2, s2
         if ti.static(cj > 0):
-            F, _fr, _el, _nm, muv, sv, _wire = contact(g, t, q, v, des, qc, vc, mu, rough, run)
+            F, _fr, _el, _nm, muv, sv, _wire = contact(a, g, t, q, v)
         else:
             for i in ti.static(range(k)):
                 F[i, :] = ti.max(kj * (q[coords[i], :] - wire2[i, :]), 0.0)
         return F, muv, sv
 
     @ti.func
-    def record(out: ti.template(), snap: ti.template(), g, writes, row, sample, snap_every, snap0, t, q, v,
-               des: ti.template(), qc: ti.template(), vc: ti.template(), mu: ti.template(), rough: ti.template(),
-               run: ti.template(), wire2, mu2, s2):
-        F, muv, sv = sample_forces(g, t, q, v, des, qc, vc, mu, rough, run, wire2, mu2, s2)
+    def record_row(a: ti.template(), g, writes, row, t, q, v, strips):
+        F, muv, sv = sample_forces(a, g, t, q, v, strips)
         for l in ti.static(range(W)):
             if writes[l] == 1:
                 slot = g * W + l
                 for i in ti.static(range(k)):
-                    out[slot, row, row_of.strip_force + i] = F[i, l]
-                    out[slot, row, row_of.strip_height + i] = q[coords[i], l]
-                    out[slot, row, row_of.contact_position + i] = sv[i, l]
-                    out[slot, row, row_of.friction + i] = muv[i, l]
+                    a.out[slot, row, row_of.strip_force + i] = F[i, l]
+                    a.out[slot, row, row_of.strip_height + i] = q[coords[i], l]
+                    a.out[slot, row, row_of.contact_position + i] = sv[i, l]
+                    a.out[slot, row, row_of.friction + i] = muv[i, l]
                 if ti.static(has_pitch):
-                    out[slot, row, row_of.pitch] = q[pitch, l]
+                    a.out[slot, row, row_of.pitch] = q[pitch, l]
                 else:
-                    out[slot, row, row_of.pitch] = 0.0
-        if snap_every > 0 and sample % snap_every == 0:
-            for node in range(snap.shape[2]):
-                y = qc[g, 2 * node]
+                    a.out[slot, row, row_of.pitch] = 0.0
+
+    @ti.func
+    def record_snapshot(a: ti.template(), launch, g, writes, sample):
+        if launch.snapshot == 1 and sample % launch.snap_every == 0:
+            for node in range(a.snap.shape[2]):
+                y = a.qc[g, 2 * node]
                 for l in ti.static(range(W)):
                     if writes[l] == 1:
-                        snap[g * W + l, sample // snap_every - snap0, node] = y[l]
+                        a.snap[g * W + l, sample // launch.snap_every - launch.snap0, node] = y[l]
 
-    return record
+    return record_row, record_snapshot
