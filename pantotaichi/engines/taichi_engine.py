@@ -63,9 +63,12 @@ class Backend:
     def on_cpu(self) -> bool:
         return self.arch in CPU_ARCHS
 
+    @property
+    def block_dim(self) -> int:
+        return block_dim_of(self.arch)
 
 
-def block_dim(arch: str) -> int:
+def block_dim_of(arch: str) -> int:
     """Threads per block of the ``advance`` loop on ``arch``: 1 lane group per task on a CPU
     (every core busy), 64 on a GPU."""
     return 1 if arch in CPU_ARCHS else 64
@@ -136,7 +139,7 @@ def _compiled(consts: tuple, lanes: int, arch: str):
     arch: the compile key is these three and nothing else (the block size follows from the
     arch). Cleared by :func:`init_backend` when Taichi re-initialises."""
     from .taichi_kernels.kernels import make_kernels
-    return make_kernels(dict(consts), lanes, block_dim(arch))
+    return make_kernels(dict(consts), lanes, block_dim_of(arch))
 
 
 def _kernels(consts: dict, lanes: int, backend: Backend):

@@ -1,0 +1,87 @@
+"""The kernel-array bundle is declared once (``taichi_kernels/arrays.py``) and the compile key
+is a function of (constants, lane width, arch) only (``taichi_engine``), in a bounded cache.
+
+No kernel is compiled here: building the kernel objects and the argpacks costs no LLVM work.
+"""
+import numpy as np
+import pytest
+
+from pantotaichi.config import EngineConfig
+from pantotaichi.engines import taichi_engine as te
+from pantotaichi.engines.taichi_kernels import arrays
+from pantotaichi.model import InstanceSpec, Timeline, build_model
+
+
+@pytest.fixture(scope="module")
+def model():
+    specs = [InstanceSpec(speed=30.0), InstanceSpec(speed=25.0, support_factor=0.9), InstanceSpec(speed=20.0)]
+    return build_model(specs, elements_per_span=2, timeline=Timeline(t_end=3.4, window_start=3.2))
+
+
+def test_bundle_is_the_declaration(model):
+    """Each kernel's argpack has exactly the declared arrays, in declaration order; the
+    allocation fills every one of them, lanes for the LANES kind, i32 for INT."""
+    cpu = te.init_backend("cpu", "f64")
+    consts = te._constants(model, EngineConfig())
+    kern = te._kernels(consts, 2, cpu)
+    slots = te._slots(model, 2)
+    state = (model.q_start, np.zeros_like(model.q_start), model.qc_start, np.zeros_like(model.qc_start))
+    names = [a.name for a in arrays.KERNEL_ARRAYS]
+    assert len(names) == len(set(names))
+    for kernel, pack_type in (("advance", kern.advance_arrays), ("evaluate", kern.evaluate_arrays)):
+        declared = [a.name for a in arrays.arrays_of(kernel)]
+        assert list(pack_type.members) == declared
+        nd = arrays.allocate(kernel, arrays.ArraySources(model, state, slots, 1e-4, 3, 2), kern.real)
+        assert list(nd) == declared
+        pack = pack_type(**nd)
+        for a in arrays.arrays_of(kernel):
+            assert pack[a.name] is nd[a.name]
+            assert len(nd[a.name].shape) == a.ndim
+    adv = arrays.allocate("advance", arrays.ArraySources(model, state, slots, 1e-4, 3, 2), kern.real)
+    assert adv["qp"].shape == (slots.n_groups, model.n_coords) and adv["qp"].n == 2     # lanes of W = 2
+    assert adv["out"].shape == (len(slots.slots), 3, kern.n_channels)
+    assert adv["snap"].shape[1] == 2
+    assert np.array_equal(adv["alive"].to_numpy(), np.ones(len(slots.slots)))
+    assert adv["group"].to_numpy().dtype == np.int32
+
+
+def test_allocation_refuses_a_wrong_shape(model, monkeypatch):
+    """A fill whose shape does not match the declared ndim is refused, not reshaped."""
+    cpu = te.init_backend("cpu", "f64")
+    kern = te._kernels(te._constants(model, EngineConfig()), 1, cpu)
+    bad = [a if a.name != "run" else arrays.KernelArray("run", arrays.REAL, 1, a.kernels, lambda s: np.zeros((2, 2)),
+                                                         a.doc) for a in arrays.KERNEL_ARRAYS]
+    monkeypatch.setattr(arrays, "KERNEL_ARRAYS", tuple(bad))
+    state = (model.q_start, np.zeros_like(model.q_start), model.qc_start, np.zeros_like(model.qc_start))
+    with pytest.raises(ValueError, match="'run'"):
+        arrays.allocate("advance", arrays.ArraySources(model, state, te._slots(model, 1), 1e-4), kern.real)
+
+
+def test_launch_is_named():
+    """The launch struct has the fields of ``arrays.Launch``; flags go in as 0 | 1; the
+    record-nothing launch says so (no step count stands in for it)."""
+    cpu = te.init_backend("cpu", "f64")
+    kern = te._kernels({"precision": "f64", "n_coords": 3, "n_contacts": 1, "wire_height": 5.0, "kj": 5e4,
+                        "cj": 0.0, "mu_spacing": 0.1, "rayleigh_alpha": 0.0, "rayleigh_beta": 0.0,
+                        "variant": "lumped", "divergence_force": 1e5}, 1, cpu)
+    quiet = arrays.Launch(n_steps=10, step0=0, t_start=0.0, dt=1e-4, stride=1)
+    assert quiet.values()["record"] == 0 and quiet.values()["snapshot"] == 0
+    assert list(kern.launch.members) == list(quiet.values())
+    loud = arrays.Launch(n_steps=10, step0=0, t_start=0.0, dt=1e-4, stride=1, record=True, rec_every=5)
+    assert loud.values()["record"] == 1 and loud.values()["rec_every"] == 5
+    with pytest.raises(TypeError):
+        arrays.Launch(10, 0, 0.0, 1e-4, 1)      # keyword-only: no positional launch
+
+
+def test_compile_key_is_constants_lanes_arch(model):
+    """Another Backend record on the same arch gets the same kernels (the key has no call-order
+    state); another lane width or constant set gets others; the cache is bounded."""
+    cpu = te.init_backend("cpu", "f64")
+    consts = te._constants(model, EngineConfig())
+    same_arch = te.Backend("auto", "f64", cpu.arch, cpu.threads + 1)
+    assert te._kernels(consts, 1, cpu) is te._kernels(consts, 1, same_arch)
+    assert te._kernels(consts, 1, cpu) is not te._kernels(consts, 2, cpu)
+    assert te._kernels(consts, 1, cpu) is not te._kernels({**consts, "kj": consts["kj"] * 2}, 1, cpu)
+    assert te._compiled.cache_info().maxsize == te.KERNEL_CACHE_SIZE
+    assert cpu.block_dim == 1 and te.block_dim_of("cuda") == 64
+    assert te._stride(cpu, 1) == te.CPU_SPREAD and te._stride(te.Backend("gpu", "f64", "cuda", 1), 1) == 1
