@@ -16,6 +16,8 @@ Pieces (each a factory of ``ti.func``s taking the compile-time constants ``c`` f
 
 - :mod:`.layout` — columns of the design matrix, slots of the run vector, columns of an
   output row, the instances' lane slots (the one home of these layouts; no Taichi import);
+- :mod:`.arrays` — the kernel-array bundle, declared once (names, kinds, ndim, fills: the
+  argpack types and the allocation come from it) and the named launch parameters;
 - :mod:`.typedefs` — the types of one compilation (precision, lane width);
 - :mod:`.lanes` — lane-wise gathers, scatters and the freezing of a diverged lane;
 - :mod:`.contact` — moving contacts: positions, Hermite interpolation of the wire, penalty
@@ -34,5 +36,6 @@ Taichi's fast math, which the engine therefore turns off (docs/scheme.md, "Layou
 backends"). Local vectors, matrices and the Python lists of lanes (``multibody.py``) are
 passed to ``ti.func``s by value: passing them as ``ti.template()`` (by reference) saved
 little compile time and changed the lumped variant's results with ``fast_math=False``
-(Taichi 1.7.4); only ndarrays are templates.
+(Taichi 1.7.4); only the array bundle (an argpack of ndarrays) and its ndarrays are
+templates.
 """

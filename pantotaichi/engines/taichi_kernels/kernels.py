@@ -22,21 +22,21 @@ from .typedefs import kernel_types
 
 
 def make_state_loads(kt):
-    """``load_q(a, g)``: row g of an ndarray of lanes (G, n_p) as an (n_p, W) state;
-    ``store_q(a, g, q)``: back."""
+    """``load_q(x, g)``: row g of an ndarray of lanes x (G, n_p) as an (n_p, W) state;
+    ``store_q(x, g, q)``: back."""
     n_p, real, W = kt.n_p, kt.real, kt.W
 
     @ti.func
-    def load_q(a: ti.template(), g):
+    def load_q(x: ti.template(), g):
         q = ti.Matrix.zero(real, n_p, W)
         for j in ti.static(range(n_p)):
-            q[j, :] = a[g, j]
+            q[j, :] = x[g, j]
         return q
 
     @ti.func
-    def store_q(a: ti.template(), g, q):
+    def store_q(x: ti.template(), g, q):
         for j in ti.static(range(n_p)):
-            a[g, j] = q[j, :]
+            x[g, j] = q[j, :]
 
     return load_q, store_q
 

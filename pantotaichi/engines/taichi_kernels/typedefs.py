@@ -10,9 +10,8 @@ from ...model import lumped, multibody as mbm
 
 def kernel_types(c: dict, lanes: int = 1) -> SimpleNamespace:
     """``real`` (f64 | f32), the lane width ``W`` (instances per thread, ``lanes.py``), the
-    lane vector ``lane`` (W reals) and ``ilane`` (W i32), the ndarray argument types
-    (``lanes2``: ndarray of lanes ``x[g, column]``; ``arr1..3``, ``iarr1``: plain arrays, per
-    slot or shared), the variant's coordinate names: ``contact_coords`` (coordinate of
+    lane vector ``lane`` (W reals) and ``ilane`` (W i32) (the ndarray types of the kernel
+    arrays follow from these: ``arrays.argpack_type``), the variant's coordinate names: ``contact_coords`` (coordinate of
     contact i's point) and ``pitch`` (φ4, None if lumped), and the row counts ``n_p``
     (pantograph coordinates) and ``k`` (contacts) of the (rows, W) lane matrices."""
     real = ti.f64 if c["precision"] == "f64" else ti.f32
@@ -21,8 +20,5 @@ def kernel_types(c: dict, lanes: int = 1) -> SimpleNamespace:
     lane = ti.types.vector(W, real)
     return SimpleNamespace(
         real=real, n_p=n_p, k=k, W=W, multibody=multi, lane=lane, ilane=ti.types.vector(W, ti.i32),
-        lanes2=ti.types.ndarray(dtype=lane, ndim=2),
-        arr1=ti.types.ndarray(dtype=real, ndim=1), arr2=ti.types.ndarray(dtype=real, ndim=2),
-        arr3=ti.types.ndarray(dtype=real, ndim=3), iarr1=ti.types.ndarray(dtype=ti.i32, ndim=1),
         contact_coords=mbm.CONTACT_COORDS if multi else lumped.CONTACT_COORDS,
         pitch=mbm.PHI4 if multi else None)
