@@ -300,7 +300,11 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
 class _Launches:
     """The ``advance`` launches of one run: the kernels ``kern`` and their arrays ``pack`` (an
     argpack), the lane ``slots``, the ``base`` launch (everything but the steps and the first
-    sample and snapshot of each launch) and the steps ``per_launch``."""
+    sample and snapshot of each launch) and the steps ``per_launch``.
+
+    The launch struct is built once from ``base``; before each launch only its per-launch
+    fields are set: building a ``ti.types.struct`` costs 0.1–0.3 ms of Python (Taichi 1.7.4,
+    measured), setting a field ≈ 2 µs."""
 
     model: object
     plan: object
@@ -310,13 +314,17 @@ class _Launches:
     base: Launch
     per_launch: int
 
+    def __post_init__(self):
+        self.struct = self.kern.launch(**self.base.values())
+
     def launch(self, steps: int, done: int) -> None:
-        """``steps`` steps from step ``done`` (a multiple of the sample interval)."""
-        b = self.base
-        sample0 = done // b.rec_every + 1
-        snap0 = (done // b.rec_every) // b.snap_every + 1 if b.snapshot else 0
-        launch = dataclasses.replace(b, n_steps=steps, step0=done, sample0=sample0, snap0=snap0)
-        self.kern.advance(self.pack, self.kern.launch(**launch.values()))
+        """``steps`` steps from step ``done`` (a multiple of the sample interval): the fields
+        ``n_steps``, ``step0``, ``sample0`` and ``snap0`` of :class:`Launch`."""
+        b, struct = self.base, self.struct
+        struct.n_steps, struct.step0 = steps, done
+        struct.sample0 = done // b.rec_every + 1
+        struct.snap0 = (done // b.rec_every) // b.snap_every + 1 if b.snapshot else 0
+        self.kern.advance(self.pack, struct)
 
     def all(self, progress, on_chunk) -> dict:
         """Every launch of the run: samples and snapshots decoded per instance after each,
