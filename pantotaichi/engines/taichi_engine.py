@@ -167,7 +167,7 @@ def auto_lanes(lanes: int, n_instances: int, arch: str, threads: int, work: floa
     ``compiled`` already (:mod:`.lanecache`) or the run's ``work`` (instance-steps) repays a
     cold compile (:data:`COLD_WORK_PER_THREAD` per thread); else 1 (one instance per thread;
     always on GPUs). docs/scheme.md, "Layout and backends", has the measured crossover."""
-    on_cpu = arch in ("x64", "arm64")
+    on_cpu = arch in CPU_ARCHS
     repaid = compiled or work >= COLD_WORK_PER_THREAD * threads
     return lanes if on_cpu and n_instances >= lanes * threads and repaid else 1
 
