@@ -13,7 +13,8 @@ from typer.testing import CliRunner
 from pantotaichi.model import Timeline
 from pantotaichi.studies import runner
 from pantotaichi.studies.montecarlo import run_monte_carlo, run_scan
-from pantotaichi.studies.objective import INDEX_KEYS, improvement_pct
+from pantotaichi.indices import PRIMARY_KEYS
+from pantotaichi.studies.objective import improvement_pct
 from pantotaichi.studies.runner import DESIGN_VARS, design_from_r, quick_config, run_specs, spec
 from pantotaichi_cli.main import app
 
@@ -93,8 +94,8 @@ def test_monte_carlo_and_scan_tiny():
     mc = run_monte_carlo(cfg, r_opt, n=3)
     imp = {k: np.array(v) for k, v in mc["improvements_pct"].items()}
     assert mc["n"] == 3 and len(imp["eta_phi"]) == 3 and len(mc["seeds"]) == 3
-    assert mc["p_all_better"] == np.mean(np.all([imp[k] > 0 for k in INDEX_KEYS], axis=0))
-    for k in INDEX_KEYS:
+    assert mc["p_all_better"] == np.mean(np.all([imp[k] > 0 for k in PRIMARY_KEYS], axis=0))
+    for k in PRIMARY_KEYS:
         s = mc["improvement"][k]
         half = 1.96 * np.std(imp[k], ddof=1) / math.sqrt(3)
         assert s["mean"] == pytest.approx(np.mean(imp[k]), rel=1e-12)
@@ -104,7 +105,7 @@ def test_monte_carlo_and_scan_tiny():
     fs, hs = mc["seeds"][0]
     alone = run_specs(cfg, [spec(cfg, friction_seed=fs, height_seed=hs),
                             spec(cfg, design_from_r(r_opt, cfg.params), friction_seed=fs, height_seed=hs)])
-    for k in INDEX_KEYS:
+    for k in PRIMARY_KEYS:
         assert imp[k][0] == improvement_pct(alone[0].indices[k], alone[1].indices[k])
     sc = run_scan(cfg, r_opt, n=8)
     assert sc["n_designs"] == 8 and len(sc["r"]) == 8
