@@ -46,7 +46,12 @@ def _table(eff, rows, presets) -> None:
         t.add_column(Text(col))
     for r in rows:
         value = r["value"]
-        shown = ", ".join(f"{v:g}" for v in value) if isinstance(value, tuple) else f"{value:g}"
+        if isinstance(value, tuple):
+            shown = ", ".join(f"{v:g}" for v in value)
+        elif isinstance(value, (int, float)):
+            shown = f"{value:g}"
+        else:
+            shown = "-" if value is None else str(value)
         source = r["source"] if r["origin"] == "default" else f"{r['origin']} (default: {r['source']})"
         t.add_row(Text(f"{r['group']}.{r['name']}"), Text(shown), Text(r["unit"]), Text(r["range"]), Text(source))
     Console(width=max(Console().width, 160)).print(t)

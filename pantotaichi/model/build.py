@@ -10,7 +10,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import equilibrium, line as line_mod, scenario
+from . import equilibrium, line as line_mod, scenario, survey
 from ..params import Parameters, check_params
 from .pantograph import DesignRecord, Pantograph, PantographBody
 from .pantographs import pantograph
@@ -82,16 +82,22 @@ def line_spans(params: Parameters, timeline: Timeline, variant: str, max_speed: 
     ``max_l0`` (``Pantograph.contact_reach``: l0, or 0 for the lumped variant's one contact),
     and ``trail_spans`` beyond the last contact."""
     travel = max(max_speed, params.line.min_line_speed) * (timeline.t_end - timeline.t_run)
-    return line_mod.n_spans_for(params.line, travel, pantograph(variant).contact_reach(max_l0))
+    reach = pantograph(variant).contact_reach(max_l0)
+    if params.line.survey is not None:     # a stretch of a surveyed line (model/survey.py)
+        return survey.spans_needed(params.line, travel, reach, max_speed * (timeline.t_end - timeline.t_run))
+    return line_mod.n_spans_for(params.line, travel, reach)
 
 
 def build_model(specs, params: Parameters | None = None, variant: str = "multibody",
                 elements_per_span: int = 4, timeline: Timeline | None = None,
-                n_spans: int | None = None) -> Model:
+                n_spans: int | None = None, *, mesh: line_mod.LineMesh | None = None) -> Model:
     """Build the :class:`Model` of an ensemble (SPEC §2–3). ``specs``: InstanceSpec list.
 
     ``n_spans``: a longer line than these specs need (an ensemble run in chunks passes the
-    whole ensemble's, so an instance's result never depends on its chunk).
+    whole ensemble's, so an instance's result never depends on its chunk). ``mesh``: a line
+    built beforehand (e.g. unequal spans, ``line.build_line_from_supports``) instead of the
+    uniform one of ``n_spans``; it must be as long as the run needs. With ``line.survey``
+    the line is the stretch of the survey the run covers (``model/survey.py``).
     """
     params = params or Parameters()
     check_params(params)
@@ -107,18 +113,24 @@ def build_model(specs, params: Parameters | None = None, variant: str = "multibo
     l0 = np.array([s.l0 for s in specs])
     needed = line_spans(params, timeline, variant, float(np.max(speed)), float(np.max(l0)))
     n_spans = needed if n_spans is None else max(int(n_spans), needed)
-    mesh = line_mod.build_line(params.line, n_spans, elements_per_span)
-    s0 = params.line.lead_spans * params.line.span
+    if mesh is not None and mesh.length < needed * params.line.span:
+        raise ValueError(f"the line is {mesh.length:g} m long; this run needs {needed * params.line.span:g} m")
+    line = _line(params, n_spans, elements_per_span, mesh)
+    mesh, s0 = line.mesh, line.s0
+    n_spans = mesh.n_supports - 1
     if np.any(l0 >= s0):
         raise ValueError("l0 too large: the rear strip would start off the line")
     factor = np.array([s.support_factor for s in specs])
     heights = np.array([scenario.support_heights(s.scenario, mesh.support_x, params.support, s.height_seed,
                                                  params.line.height_irregularity)
                         for s in specs])
+    if line.height_offsets is not None:      # the survey's installed heights, under every scenario
+        heights = heights + line.height_offsets
     mu = np.array([scenario.friction_samples(s.scenario, mesh.length, params.friction, s.friction_seed)
                    for s in specs])
-    rough = np.array([scenario.wire_profile(mesh.length, params.friction.sample_spacing, params.line, s.height_seed)
-                      for s in specs])
+    reach = panto.contact_reach(float(np.max(l0)))
+    travel = float(np.max(speed)) * (timeline.t_end - timeline.t_run)
+    rough = _roughness(params, mesh, specs, (s0 - reach, s0 + travel + reach))
     qc0 = _static_profiles(mesh, factor, heights)
     body = panto.build_body(params)
     offsets = panto.contact_offsets(specs)
@@ -130,7 +142,51 @@ def build_model(specs, params: Parameters | None = None, variant: str = "multibo
                  speed=speed, offsets=offsets, design=st.design, mu=mu, mu_spacing=params.friction.sample_spacing,
                  roughness=rough, support_factor=factor, support_heights=heights, qc0=qc0,
                  q_start=st.q_touch if raising else st.q, qc_start=st.qc_touch if raising else st.qc,
-                 q_static=st.q, qc_static=st.qc, meta={"elements_per_span": elements_per_span, "n_spans": n_spans})
+                 q_static=st.q, qc_static=st.qc, meta=dict(line.meta, elements_per_span=elements_per_span,
+                                                           n_spans=n_spans))
+
+
+@dataclass(frozen=True)
+class _Line:
+    """The line of a model: mesh, start s0 in mesh coordinates [m], the surveyed support
+    heights (None: no survey) and what the model records about it."""
+
+    mesh: line_mod.LineMesh
+    s0: float
+    height_offsets: np.ndarray | None = None
+    meta: dict = field(default_factory=dict)
+
+
+def _line(params: Parameters, n_spans: int, elements_per_span: int, mesh=None) -> _Line:
+    """The built-in line of ``n_spans`` equal spans, a given ``mesh``, or a survey's stretch."""
+    lp = params.line
+    s0 = lp.lead_spans * lp.span
+    if mesh is not None:
+        return _Line(mesh, s0)
+    if lp.survey is not None:
+        st = survey.build_stretch(lp, n_spans, elements_per_span)
+        return _Line(line_mod.build_line_from_layout(lp, st.layout), st.s0, st.height_offsets,
+                     {"stretch": st.describe(lp)})
+    if lp.joints is not None:    # the built-in supports with rail joints from a file
+        n_el = np.full(n_spans, elements_per_span)
+        x = np.arange(n_spans + 1) * lp.span
+        layout = line_mod.SupportLayout(x, n_el, joints=survey.joint_positions(lp, 0.0, x[-1]))
+        return _Line(line_mod.build_line_from_layout(lp, layout), s0)
+    return _Line(line_mod.build_line(lp, n_spans, elements_per_span), s0)
+
+
+def _roughness(params: Parameters, mesh, specs, path: tuple) -> np.ndarray:
+    """r(s) samples per instance (N, n_mu) [m]: the synthetic field of each height seed, the
+    measured profile resampled (``line.wire_profile``, mode ``replace``), or both added
+    (mode ``add``); ``path``: the contacts' span [m, mesh coordinates] the profile must cover."""
+    lp, h = params.line, params.friction.sample_spacing
+    synthetic = lp.wire_profile is None or lp.wire_profile_mode == "add"
+    rough = np.array([scenario.wire_profile(mesh.length, h, lp, s.height_seed) for s in specs]) if synthetic else None
+    if lp.wire_profile is None:
+        return rough
+    n = scenario.n_samples(mesh.length, h)
+    measured = scenario.measured_profile(lp.wire_profile, mesh.origin, n, h, path)
+    return np.broadcast_to(measured, (len(specs), n)).copy() if rough is None else rough + measured
 
 
 def _static_profiles(mesh, factor, heights):

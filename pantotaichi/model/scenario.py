@@ -112,6 +112,52 @@ def _n_samples(line_length: float, spacing: float) -> tuple:
     return n, max(n, int(np.ceil(FIELD_LENGTH / spacing)) + 2)
 
 
+def n_samples(line_length: float, spacing: float) -> int:
+    """Samples of a field (μ, r) covering a line of ``line_length`` [m] every ``spacing`` [m]."""
+    return _n_samples(line_length, spacing)[0]
+
+
+def measured_profile(ref, origin: float, n: int, spacing: float, path: tuple) -> np.ndarray:
+    """A measured wire profile (``LineParams.wire_profile``: x_m line positions, dz_m [m])
+    resampled onto the irregularity grid s_k = k·spacing of the mesh (line positions
+    origin + s_k), (n,) [m] — the kernels sample r(s) on that grid, linearly between samples.
+
+    Resampling (docs/surveyed-line.md "The wire profile"): a profile no finer than the grid
+    (median spacing ≥ ``spacing``) is interpolated linearly at the grid points, so a profile
+    given on the grid itself is taken bit for bit; a finer profile is averaged over each grid
+    cell [s_k − h/2, s_k + h/2] (the exact mean of its linear interpolant), which removes most
+    of what the grid cannot hold (wavelengths below 2h). Where the profile has no data r = 0;
+    the contacts' ``path`` (s_min, s_max) [m, mesh coordinates] must lie within it."""
+    from ..params import linefiles
+    cols = linefiles.columns(ref)
+    x, z = cols["x_m"], cols["dz_m"]
+    lo, hi = origin + path[0], origin + path[1]
+    if lo < x[0] or hi > x[-1]:
+        raise ValueError(f"{ref.name}: the wire profile covers {x[0]:g}–{x[-1]:g} m; the contacts run over "
+                         f"{lo:g}–{hi:g} m (line positions)")
+    grid = origin + np.arange(n) * spacing
+    inside = (grid >= x[0]) & (grid <= x[-1])
+    out = np.zeros(n)
+    if len(x) > 1 and np.median(np.diff(x)) < spacing:
+        a, b = grid - spacing / 2, grid + spacing / 2
+        cell = inside & (a >= x[0]) & (b <= x[-1])
+        out[cell] = (_integral(x, z, b[cell]) - _integral(x, z, a[cell])) / spacing
+        edge = inside & ~cell
+        out[edge] = np.interp(grid[edge], x, z)
+    else:
+        out[inside] = np.interp(grid[inside], x, z)
+    return out
+
+
+def _integral(x: np.ndarray, z: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """∫ from x_0 to s of the linear interpolant of (x, z), at points s inside [x_0, x_end]."""
+    seg = np.concatenate([[0.0], np.cumsum(0.5 * (z[1:] + z[:-1]) * np.diff(x))])
+    j = np.clip(np.searchsorted(x, s, side="right") - 1, 0, len(x) - 2)
+    d = s - x[j]
+    slope = (z[j + 1] - z[j]) / (x[j + 1] - x[j])
+    return seg[j] + z[j] * d + 0.5 * slope * d * d
+
+
 def friction_samples(scenario: str, line_length: float, p: FrictionParams, seed: int) -> np.ndarray:
     """μ sampled every ``p.sample_spacing`` from 0 to ≥ line_length (SPEC §3)."""
     n, n_field = _n_samples(line_length, p.sample_spacing)

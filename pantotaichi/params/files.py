@@ -20,6 +20,7 @@ from pathlib import Path
 
 from ..inputs import check_name, read_toml
 from .groups import GROUPS, Parameters
+from .linefiles import LineFile
 from .overrides import apply_overrides, check_params
 
 PRESET_DIR = Path(__file__).with_name("presets")
@@ -52,9 +53,11 @@ class EffectiveParams:
         """Where ``group.name`` was set (a file or preset), or "default"."""
         return self.origins.get(f"{group}.{name}", "default")
 
-    def with_overrides(self, overrides: dict, where: str, label: str | None = None) -> "EffectiveParams":
-        """This set with ``{group: {field: value}}`` applied (checked), origins updated."""
-        params = apply_overrides(self.params, overrides, where)
+    def with_overrides(self, overrides: dict, where: str, label: str | None = None,
+                       base: Path | None = None) -> "EffectiveParams":
+        """This set with ``{group: {field: value}}`` applied (checked), origins updated; data-file
+        paths relative to ``base`` (the parameter file's folder; None: the current folder)."""
+        params = apply_overrides(self.params, overrides, where, base)
         origins = dict(self.origins)
         for group, values in overrides.items():
             for name in values:
@@ -89,23 +92,46 @@ def _load_file(path: Path, where: str, label: str, chain: tuple) -> EffectivePar
             raise ValueError(f"{path.name}: preset {base_name!r} refers to itself")
         base = _load_file(preset_path(base_name), f"preset {base_name}", base_name, chain + (label,))
     tables = {k: v for k, v in data.items() if k != "preset"}
-    out = base.with_overrides(tables, where, label)
+    out = base.with_overrides(tables, where, label, path.parent)
     check_params(out.params, where)
     return out
 
 
+def recorded_values(params: Parameters) -> dict:
+    """Every value as plain data (a data file as its path and content hash); the fields marked
+    ``recorded_when_set`` (the surveyed line's) only when they differ from their default, so a
+    set that does not use them keeps the record and hash it had before they existed."""
+    out = {}
+    for group in GROUPS:
+        obj = getattr(params, group)
+        values = dataclasses.asdict(obj)
+        for f in fields(obj):
+            if f.metadata.get("recorded_when_set") and getattr(obj, f.name) == f.default:
+                del values[f.name]
+        out[group] = values
+    return out
+
+
 def params_hash(params: Parameters) -> str:
-    """12 hex digits of the SHA-256 of the canonical JSON of every value (repr precision)."""
-    blob = json.dumps(dataclasses.asdict(params), sort_keys=True, default=repr)
+    """12 hex digits of the SHA-256 of the canonical JSON of every value (repr precision;
+    :func:`recorded_values`: a data file enters by its content hash)."""
+    blob = json.dumps(recorded_values(params), sort_keys=True, default=repr)
     return hashlib.sha256(blob.encode()).hexdigest()[:12]
 
 
 def record(eff: EffectiveParams) -> dict:
-    """What an output records: label, hash and every value (re-run with ``--params``)."""
-    return {"label": eff.label, "hash": eff.hash, "values": dataclasses.asdict(eff.params)}
+    """What an output records: label, hash and every value (re-run with ``--params``); a data
+    file as ``{kind, path, sha256}``."""
+    return {"label": eff.label, "hash": eff.hash, "values": recorded_values(eff.params)}
 
 
 def _fmt(value) -> str:
+    if value is None:
+        return '""'
+    if isinstance(value, LineFile):
+        return json.dumps(value.path)
+    if isinstance(value, str):
+        return json.dumps(value)
     if isinstance(value, tuple):
         return "[" + ", ".join(_fmt(v) for v in value) + "]"
     if isinstance(value, int):
@@ -126,9 +152,19 @@ def to_toml(eff: EffectiveParams) -> str:
             origin = eff.origin(group, f.name)
             note = f.metadata["source"] if origin == "default" else f"set in {origin}"
             lines.append(f"{f.name} = {_fmt(getattr(obj, f.name))}  # [{f.metadata['unit']}] "
-                         f"valid {f.metadata['range'].describe()}; {note}")
+                         f"{_valid(f, getattr(obj, f.name))}; {note}")
         lines.append("")
     return "\n".join(lines)
+
+
+def _valid(f, value) -> str:
+    """The valid-range text of a field (a data file: its hash; a word: its choices)."""
+    meta = f.metadata
+    if "file" in meta:
+        return f"{meta['file']} file" + (f", sha256 {value.sha256}" if value is not None else "")
+    if "choices" in meta:
+        return "one of " + " | ".join(meta["choices"])
+    return "valid " + meta["range"].describe()
 
 
 def describe(eff: EffectiveParams) -> list[dict]:
@@ -138,6 +174,6 @@ def describe(eff: EffectiveParams) -> list[dict]:
         obj = getattr(eff.params, group)
         for f in fields(obj):
             rows.append({"group": group, "name": f.name, "value": getattr(obj, f.name),
-                         "unit": f.metadata["unit"], "range": f.metadata["range"].describe(),
+                         "unit": f.metadata["unit"], "range": _valid(f, getattr(obj, f.name)).removeprefix("valid "),
                          "source": f.metadata["source"], "origin": eff.origin(group, f.name)})
     return rows

@@ -49,9 +49,24 @@ POSITIVE = Range(0.0, None, lo_open=True)
 NON_NEGATIVE = Range(0.0, None)
 
 
-def p(default, unit: str, source: str, valid: Range = POSITIVE):
-    """A parameter field: its default, SI unit, source and valid range."""
-    return field(default=default, metadata={"unit": unit, "source": source, "range": valid})
+def p(default, unit: str, source: str, valid: Range = POSITIVE, **extra):
+    """A parameter field: its default, SI unit, source and valid range (``extra``: more metadata,
+    e.g. ``recorded_when_set``)."""
+    return field(default=default, metadata={"unit": unit, "source": source, "range": valid, **extra})
+
+
+def data_file(kind: str, source: str):
+    """A field naming a data file (``params.linefiles``, kind ``kind``): a path in a parameter
+    file (relative to that file), held as a :class:`~pantotaichi.params.linefiles.LineFile`
+    (absolute path and content hash); None = no file. Not a number: no valid range."""
+    return field(default=None, metadata={"unit": "-", "source": source, "range": None, "file": kind,
+                                         "recorded_when_set": True})
+
+
+def choice(default: str, choices: tuple, source: str):
+    """A field holding one of ``choices`` (a word, not a number: no valid range)."""
+    return field(default=default, metadata={"unit": "-", "source": source, "range": None, "choices": choices,
+                                            "recorded_when_set": True})
 
 
 @dataclass(frozen=True)
@@ -94,6 +109,17 @@ class LineParams:
                               "instance's result does not depend on its ensemble", Range(0.0, 400.0 * KMH))
     lead_spans: int = p(2, "-", "choice: spans of line before the start position s0", Range(1, 100))
     trail_spans: int = p(2, "-", "choice: spans of line beyond the last contact position", Range(0, 100))
+    # A surveyed line (issue 19, docs/surveyed-line.md). These fields enter a parameter set's
+    # record and hash only when set, so every set without them keeps its hash.
+    survey: object = data_file("survey", "support survey CSV (x_m, height_offset_m[, stiffness_n_per_m, "
+                               "clamp_mass_kg]); none = the built-in line of equal spans")
+    joints: object = data_file("joints", "rail-joint CSV (x_m); none = every joint_spacing from joint_offset")
+    wire_profile: object = data_file("wire_profile", "measured contact-wire profile CSV (x_m, dz_m); none = "
+                                     "the synthetic irregularity only")
+    wire_profile_mode: str = choice("replace", ("replace", "add"), "replace: the profile is r(s); add: the "
+                                    "profile plus the synthetic irregularity")
+    start_position: float = p(0.0, "m", "position along the surveyed line of the pantograph's reference point "
+                              "at t_r (needs a survey)", Range(-1e6, 1e6), recorded_when_set=True)
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,9 @@ from __future__ import annotations
 from dataclasses import fields, replace
 
 from ..inputs import check_name, parse_number
+from . import linefiles
 from .groups import GROUPS, Parameters, field_names
+from .linefiles import LineFile
 
 
 def with_updates(obj, **kw):
@@ -44,10 +46,39 @@ def parse_value(group: str, fname: str, value, default):
     return parse_number(label, value, "int" if isinstance(default, int) else "float")
 
 
+def _field(group: str, fname: str):
+    return next(f for f in fields(type(getattr(Parameters(), group))) if f.name == fname)
+
+
+def parse_special(group: str, fname: str, value, where: str = "", base=None):
+    """The value of a data-file or choice field (``groups.data_file``, ``groups.choice``):
+    a path read and checked (relative to ``base``; "" = none) or a word among the choices."""
+    meta = _field(group, fname).metadata
+    label = f"{group}.{fname}"
+    if "file" in meta:
+        if value is None or isinstance(value, LineFile):
+            return value
+        if not isinstance(value, str):
+            raise ValueError(f"{label} needs a file path (a string), got {value!r}")
+        return linefiles.load(value, meta["file"], base) if value.strip() else None
+    text = str(value).strip().lower()
+    if text not in meta["choices"]:
+        raise ValueError(f"{label} = {value!r}: choose from {', '.join(meta['choices'])}"
+                         f"{f' ({where})' if where else ''}")
+    return text
+
+
+def is_special(group: str, fname: str) -> bool:
+    """A field that holds a file or a word, not a number (no valid range)."""
+    return _field(group, fname).metadata["range"] is None
+
+
 def check_value(group: str, fname: str, value, where: str = "") -> None:
     """One-line ``ValueError`` when ``value`` is outside the valid range of ``group.fname``."""
-    f = next(f for f in fields(type(getattr(Parameters(), group))) if f.name == fname)
+    f = _field(group, fname)
     rng, unit = f.metadata["range"], f.metadata["unit"]
+    if rng is None:     # a data file or a word: checked when parsed (parse_special)
+        return
     items = value if isinstance(value, tuple) else (value,)
     for v in items:
         if not rng.contains(float(v)):
@@ -68,12 +99,16 @@ def check_params(params: Parameters, where: str = "") -> None:
     if fr.mu_min > fr.mu_max:
         raise ValueError(f"friction.mu_min = {fr.mu_min:g} is above friction.mu_max = {fr.mu_max:g}"
                          f"{f' ({where})' if where else ''}")
+    if params.line.start_position != 0.0 and params.line.survey is None:
+        raise ValueError(f"line.start_position = {params.line.start_position:g} m needs a surveyed line "
+                         f"(line.survey){f' ({where})' if where else ''}")
 
 
-def apply_overrides(params: Parameters, overrides: dict, where: str = "") -> Parameters:
+def apply_overrides(params: Parameters, overrides: dict, where: str = "", base=None) -> Parameters:
     """``params`` with ``{group: {field: value}}`` applied; names, types and ranges checked.
 
-    ``where`` names the source in error messages (a file, ``--param``, ``--set``).
+    ``where`` names the source in error messages (a file, ``--param``, ``--set``); ``base``:
+    the folder relative data-file paths start from (the parameter file's; None: the current one).
     """
     for group, values in overrides.items():
         check_name(group, GROUPS, "parameter group")
@@ -84,6 +119,9 @@ def apply_overrides(params: Parameters, overrides: dict, where: str = "") -> Par
         kw = {}
         for fname, value in values.items():
             check_name(fname, names, f"parameter of [{group}]")
+            if is_special(group, fname):
+                kw[fname] = parse_special(group, fname, value, where, base)
+                continue
             kw[fname] = parse_value(group, fname, value, getattr(obj, fname))
             check_value(group, fname, kw[fname], where)
         params = replace(params, **{group: with_updates(obj, **kw)})
