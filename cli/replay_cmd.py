@@ -6,7 +6,7 @@ from pathlib import Path
 import typer
 
 from .common import err_console, guarded, print_json
-from .run_cmd import print_indices, result_json
+from .run_cmd import print_acceptance, print_indices, result_json
 
 _SHOWN = ("version", "created", "engine", "backend", "backends_used", "dt", "precision", "variant", "elements_per_span",
           "n_planned", "deflection_every")
@@ -27,7 +27,8 @@ def replay(
     info = meta["archive"]
     if json_out:
         head = {k: v for k, v in meta.items() if k not in ("instances",)}
-        print_json({"metadata": head, "instances": [result_json(r) for r in results]})
+        tl = meta.get("timeline", {})
+        print_json({"metadata": head, "instances": [result_json(r, tl) for r in results]})
     else:
         for key in _SHOWN:
             typer.echo(f"{key}: {meta.get(key)}")
@@ -37,6 +38,7 @@ def replay(
         typer.echo(f"finished: {len(info['finished'])}, unfinished: {len(info['unfinished'])}, "
                    f"interrupted: {info['interrupted']}")
         print_indices(results, f"replay {file.name}")
+        print_acceptance(results, f"acceptance (EN 50367 style), {file.name}")
     if not info["complete"]:
         err_console.print(f"warning: {info['problem']}; recovered {len(info['finished'])} finished "
                           f"instance(s)", markup=False, highlight=False)

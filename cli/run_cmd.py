@@ -57,6 +57,19 @@ def build_specs(speeds_kmh, scenario, friction_seeds, height_seeds, design) -> l
             for v, fs, hs in itertools.product(speeds_kmh, friction_seeds, height_seeds)]
 
 
+def run_end(t_end, length, speeds_kmh) -> float:
+    """t_end [s] of ``--t-end`` or ``--length`` (t_r + length / the slowest speed, so every
+    instance covers at least that length); 5 s when neither is given."""
+    from pantotaichi.model import Timeline
+    if length is None:
+        return 5.0 if t_end is None else t_end
+    if t_end is not None:
+        raise ValueError("give --t-end or --length, not both")
+    if not length > 0:
+        raise ValueError(f"--length must be > 0 m, got {length:g}")
+    return Timeline().t_run + length / (min(speeds_kmh) * KMH)
+
+
 def print_indices(results, title: str) -> None:
     """Primary indices per instance (SPEC §4) as a table on stdout."""
     t = Table(title=title)
@@ -70,9 +83,18 @@ def print_indices(results, title: str) -> None:
     Console().print(t)
 
 
-def result_json(r) -> dict:
+def result_json(r, timeline=None) -> dict:
+    """One instance as JSON: spec, indices, the acceptance summary (EN 50367 style), meta."""
+    tl = timeline or {}
     return {"key": r.meta.get("key", r.meta.get("instance")), "status": r.status, "spec": r.meta.get("spec"),
-            "indices": r.indices, "meta": {k: v for k, v in r.meta.items() if k != "spec"}}
+            "indices": r.indices, "acceptance": r.acceptance(tl.get("window_start"), tl.get("sample_rate")),
+            "meta": {k: v for k, v in r.meta.items() if k != "spec"}}
+
+
+def print_acceptance(results, title: str) -> None:
+    """The acceptance summary of every instance (``indices.acceptance``) as a table."""
+    from .tables import print_acceptance as table
+    table([(r.meta.get("key", r.meta.get("instance", "")), r.acceptance()) for r in results], title)
 
 
 def _simulate(run, model, mcap, logger, progress, deflection_every=1, params_label=None):
@@ -113,7 +135,11 @@ def run(
     tolerance: float = typer.Option(1e-3, help="relative index error allowed by --dt auto"),
     backend: str = typer.Option("cpu", help=f"taichi backend: {' | '.join(BACKENDS)} (falls back to cpu)"),
     precision: str = typer.Option("f64", help=f"taichi precision: {' | '.join(PRECISIONS)}"),
-    t_end: float = typer.Option(5.0, help="end of the run \\[s]"),
+    t_end: Optional[float] = typer.Option(None, help="end of the run \\[s] \\[default: 5, or from --length]"),
+    length: Optional[float] = typer.Option(None, help="length of line to cover \\[m]: t_end = t_r + length / "
+                                                      "the slowest --speed (instead of --t-end)"),
+    start_position: Optional[float] = typer.Option(None, help="start of the stretch of a surveyed line \\[m] "
+                                                              "(line.start_position; docs/surveyed-line.md)"),
     window_start: float = typer.Option(3.2, help="start of the statistics window \\[s]"),
     start: Start = typer.Option(Start.static, case_sensitive=False, help="static | raise"),
     elements_per_span: int = typer.Option(4),
@@ -133,9 +159,11 @@ def run(
     from pantotaichi.io.rerun_io import RerunLogger, parse_instances
     from pantotaichi.model import Timeline, build_model
     eff = load_params(params_spec)
+    if start_position is not None:
+        eff = eff.with_overrides({"line": {"start_position": start_position}}, "--start-position")
     design = {k: v for k, v in dict(l0=l0, lk=lk, kb=kb, cb=cb, F0=F0).items() if v is not None}
     specs = build_specs(speed, scenario.strip().lower(), friction_seed, height_seed, design)
-    timeline = Timeline(t_end=t_end, window_start=window_start, start=start.value)
+    timeline = Timeline(t_end=run_end(t_end, length, speed), window_start=window_start, start=start.value)
     timeline.validate()
     mode = Viewer.save.value if rrd is not None and viewer == Viewer.none else viewer.value
     keys = parse_instances(log_instances, len(specs))
@@ -156,7 +184,7 @@ def run(
                           soft_wrap=True)
     logger = RerunLogger(model, mode, rrd_path=rrd, keys=keys, params=eff) if mode != "none" else None
     results = _execute(run, model, mcap, logger, deflection_every, eff.label)
-    _report(results, logger, mcap, json_out, eff, choice)
+    _report(results, logger, mcap, json_out, eff, choice, model.meta.get("stretch"))
 
 
 def _execute(run, model, mcap, logger, deflection_every, params_label=None):
@@ -178,16 +206,21 @@ def _execute(run, model, mcap, logger, deflection_every, params_label=None):
     return results
 
 
-def _report(results, logger, mcap, json_out: bool, eff, choice=None) -> None:
+def _report(results, logger, mcap, json_out: bool, eff, choice=None, stretch=None) -> None:
     from pantotaichi.params import record
     files = {"mcap": str(mcap) if mcap else None,
              "rrd": str(logger.rrd_path) if logger is not None and logger.rrd_path else None,
              "grpc": logger.url if logger is not None else None}
     if json_out:
         print_json({"instances": [result_json(r) for r in results], "files": files, "params": record(eff),
-                    "dt_choice": choice.as_dict() if choice is not None else None})
+                    "dt_choice": choice.as_dict() if choice is not None else None, "stretch": stretch})
     else:
         print_indices(results, "pantotaichi run")
+        print_acceptance(results, "acceptance (EN 50367 style)")
+        if stretch:
+            err_console.print(f"stretch: from {stretch['start_position_m']:g} m on {stretch['survey']} "
+                              f"(supports {stretch['first_support_m']:g}–{stretch['last_support_m']:g} m)",
+                              markup=False, highlight=False, soft_wrap=True)
     for name, value in files.items():
         if value:
             err_console.print(f"{name}: {value}", markup=False, highlight=False)

@@ -22,7 +22,8 @@ from .common import PARAMS, err_console, guarded, interrupt_exit_code
 
 # The table fits 80 columns with a few axes; max/min and the rest are in the files.
 _TABLE_INDICES = (("eta_phi", "η_φ\n[deg]", "{:.3f}"), ("eta_sigma", "η_σ\n[N]", "{:.2f}"),
-                  ("eta_U", "η_U\n[%]", "{:.2f}"), ("mean", "mean\n[N]", "{:.1f}"))
+                  ("eta_U", "η_U\n[%]", "{:.2f}"), ("mean", "mean\n[N]", "{:.1f}"),
+                  ("lp20_stat_min", "F_m−3σ\n[N]", "{:.1f}"), ("contact_loss_pct", "loss\n[%]", "{:.2f}"))
 
 
 def _open_sinks(plan, csv_path, json_path, json_stdout, mcap_path):
@@ -102,6 +103,20 @@ def _print_table(plan, outcome) -> None:
     Console().print(table)
     if outcome.n_done > len(outcome.preview):
         Console().print(f"… {outcome.n_done - len(outcome.preview)} more rows (write them with --csv / --json-out)")
+    worst = worst_row(outcome.preview)
+    if worst is not None:
+        where = ", ".join(f"{n} = {_fmt(worst['speed_kmh' if n == 'speed' else n])}" for n in varying)
+        flag = "; F_m − 3σ ≤ 0" if worst.get("low_force_flag") == 1.0 else ""
+        Console().print(f"worst of these: #{worst['instance']}{f' ({where})' if where else ''}: F_m − 3σ = "
+                        f"{worst['lp20_stat_min']:.1f} N (20 Hz), σ = {worst['lp20_std']:.2f} N{flag}",
+                        markup=False, highlight=False, soft_wrap=True)
+
+
+def worst_row(rows: list):
+    """The row with the lowest statistical minimum F_m − 3σ (EN 50367's acceptance criterion;
+    NaN rows skipped), or None."""
+    ok = [r for r in rows if r.get("lp20_stat_min") == r.get("lp20_stat_min") and r.get("lp20_stat_min") is not None]
+    return min(ok, key=lambda r: r["lp20_stat_min"]) if ok else None
 
 
 def _fmt(value) -> str:

@@ -17,6 +17,15 @@ INDEX_KEYS = PRIMARY_KEYS + FORCE_KEYS
 """The headline indices every result carries (NaN for a diverged instance); the one home of
 this tuple for sweeps, studies, ``--dt auto`` and the benchmarks."""
 
+ACCEPTANCE_KEYS = ("lp20_mean", "lp20_std", "lp20_stat_max", "lp20_stat_min", "lp20_max", "lp20_min",
+                   "contact_loss_pct", "low_force_flag")
+"""The acceptance summary of every result (:func:`acceptance`, EN 50367 style): F_m, σ, F_m ± 3σ,
+max and min of the 20 Hz low-passed total force [N], the share of the window in contact loss
+[%], and 1.0 when F_m − 3σ ≤ 0 (else 0.0)."""
+ACCEPTANCE_CUTOFF = 20.0
+"""Low-pass cutoff of the acceptance statistics [Hz]: EN 50317's measurement bandwidth, which
+EN 50318 asks simulations to match and EN 50367's limits on F_m and σ refer to."""
+
 DEFAULT_THRESHOLDS = np.arange(0.0, 65.0, 5.0)   # poor-contact thresholds [N]
 MAX_LAG = 0.1                                      # cross-correlation lag range ±[s]
 
@@ -80,12 +89,35 @@ def lowpass(x: np.ndarray, fs: float, cutoff: float = 20.0) -> np.ndarray:
     return sosfiltfilt(sos, x, axis=0)
 
 
+def acceptance(total: np.ndarray, sample_rate: float) -> dict:
+    """EN 50367-style acceptance summary of the total contact force F_Σ over the window (N,) [N]
+    sampled at ``sample_rate`` [Hz] (:data:`ACCEPTANCE_KEYS`).
+
+    F_m, σ (population), max and min of F_Σ low-passed at :data:`ACCEPTANCE_CUTOFF` (4th-order
+    Butterworth, zero phase: :func:`lowpass`), the statistical extremes F_m ± 3σ, the share of
+    samples with the unfiltered F_Σ ≤ 0 (contact loss) [%], and ``low_force_flag`` = 1.0 when
+    F_m − 3σ ≤ 0 (EN 50367 asks the statistical minimum to stay positive). The filtered
+    statistics are NaN for a window too short to filter (≤ 15 samples) or sampled at ≤ 40 Hz."""
+    total = np.asarray(total, float)
+    nan = float("nan")
+    try:
+        st = force_statistics(lowpass(total, sample_rate, ACCEPTANCE_CUTOFF))
+    except ValueError:       # too few samples for the filter's padding, or cutoff ≥ Nyquist
+        st = {"max": nan, "min": nan, "mean": nan, "std": nan}
+    lo = st["mean"] - 3 * st["std"]
+    return {"lp20_mean": st["mean"], "lp20_std": st["std"], "lp20_stat_max": st["mean"] + 3 * st["std"],
+            "lp20_stat_min": lo, "lp20_max": st["max"], "lp20_min": st["min"],
+            "contact_loss_pct": float(np.mean(total <= 0.0) * 100.0) if len(total) else nan,
+            "low_force_flag": float(lo <= 0.0) if lo == lo else nan}
+
+
 def compute(t, strip_force, pitch, window_start, sample_rate, *, thresholds=DEFAULT_THRESHOLDS,
             extended: bool = False) -> dict:
-    """All indices of one instance as a flat dict of floats (plus the risk curve).
+    """All indices of one instance as a flat dict of floats (plus the risk curve), with the
+    acceptance summary (:func:`acceptance`: the 20 Hz low-pass statistics among it).
 
-    ``extended`` adds the 20 Hz low-pass statistics, statistical max/min (mean ± 3σ) and
-    the contact-loss percentages.
+    ``extended`` adds the unfiltered statistical max/min (mean ± 3σ) and the strips'
+    contact-loss percentages.
     """
     w = window_mask(t, window_start)
     f = strip_force[w]
@@ -100,11 +132,9 @@ def compute(t, strip_force, pitch, window_start, sample_rate, *, thresholds=DEFA
         out["pearson_pitch_diff"] = pearson(ph, diff)
         _, _, lag, val = cross_correlation(ph, diff, sample_rate)
         out["xcorr_max"], out["xcorr_lag"] = val, lag
+    out.update(acceptance(total, sample_rate))
     if extended:
-        lp = lowpass(total, sample_rate)
-        out.update({f"lp20_{k}": v for k, v in force_statistics(lp).items()})
         out["stat_max"] = out["mean"] + 3 * out["std"]
         out["stat_min"] = out["mean"] - 3 * out["std"]
-        out["contact_loss_pct"] = float(np.mean(total <= 0.0) * 100.0)
         out["strip_contact_loss_pct"] = [float(np.mean(f[:, i] <= 0.0) * 100.0) for i in range(f.shape[1])]
     return out

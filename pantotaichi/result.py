@@ -33,6 +33,18 @@ class Result:
         """F_Σ = F1 + F2 [N], (n_t,)."""
         return self.strip_force.sum(axis=1)
 
+    def acceptance(self, window_start: float | None = None, sample_rate: float | None = None) -> dict:
+        """The acceptance summary (``indices.ACCEPTANCE_KEYS``, EN 50367 style) of this result:
+        from its indices, or computed from its histories over the window from
+        ``window_start`` [s] at ``sample_rate`` [Hz] when the indices lack it (an archive
+        written before the summary existed); NaN where neither is possible."""
+        if all(k in self.indices for k in idx.ACCEPTANCE_KEYS):
+            return {k: self.indices[k] for k in idx.ACCEPTANCE_KEYS}
+        if window_start is None or sample_rate is None or len(self.t) < 2:
+            return {k: float("nan") for k in idx.ACCEPTANCE_KEYS}
+        total = self.total_force[idx.window_mask(self.t, window_start)]
+        return idx.acceptance(total, sample_rate)
+
     def compute_indices(self, window_start: float, sample_rate: float, extended: bool = False) -> dict:
         """(Re)compute the SPEC §4 indices from the stored histories."""
         self.indices = idx.compute(self.t, self.strip_force, self.pitch, window_start, sample_rate,

@@ -142,6 +142,9 @@ def _rebuild(scan: _Scan, key: int, finished: bool) -> Result:
                h["friction"], snap_t, snaps, node_x, meta=meta, status="ok" if finished else "partial")
     if finished:
         r.indices = _restore_nan(done.get("indices", {}))
+        tl = scan.header.get("timeline", {})
+        if "window_start" in tl and len(r.t) > 1:   # the acceptance summary of an older archive
+            r.indices.update(r.acceptance(tl["window_start"], tl["sample_rate"]))
     else:
         tl = scan.header.get("timeline", {})
         if len(r.t) > 1 and r.t[-1] > tl.get("window_start", math.inf):

@@ -85,5 +85,9 @@ def check_engine_available(engine: str) -> None:
 
 def check_plan(plan) -> None:
     """All checks that must pass before the first instance is simulated (after the engine's
-    availability and the plan's preparation, ``plan.make_plan``)."""
+    availability and the plan's preparation, ``plan.make_plan``): the line of every corner
+    block (a stretch of a surveyed line must lie on the survey, at both ends of a
+    ``start_position_m`` axis) and dt."""
+    for block in corner_blocks(plan):
+        sweep_line_spans(plan, block.params)
     check_time_step(plan)

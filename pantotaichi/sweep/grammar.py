@@ -19,6 +19,7 @@ import numpy as np
 from ..inputs import check_name, parse_number
 from ..model import InstanceSpec
 from ..params import KMH, Parameters, check_value, field_info, split_name
+from ..params.overrides import is_special
 
 # name -> (kind, unit shown to users). Kinds decide how a value is parsed.
 SWEEP_PARAMETERS = {
@@ -28,21 +29,34 @@ SWEEP_PARAMETERS = {
     "support_factor": ("float", "-"), "static_uplift": ("float", "N"),
 }
 
+SHARED_ALIASES = {"start_position_m": "line.start_position"}
+"""Sweep names of shared parameters: ``start_position_m`` [m] is the start of the stretch of a
+surveyed line (``line.start_position``, docs/surveyed-line.md); each value is its own ensemble
+on its own stretch, and the output rows name it in a column of that name."""
+
 
 def is_shared(name: str) -> bool:
-    """A shared-parameter axis (``group.field``) rather than a per-instance one."""
-    return "." in name
+    """A shared-parameter axis (``group.field`` or a :data:`SHARED_ALIASES` name) rather than a
+    per-instance one."""
+    return "." in name or name in SHARED_ALIASES
+
+
+def shared_field(name: str) -> str:
+    """The ``group.field`` of a shared axis (an alias resolved)."""
+    return SHARED_ALIASES.get(name, name)
 
 
 def axis_kind(name: str) -> tuple[str, str]:
     """(kind, unit shown) of an axis: "float" | "int" | "str" and the user's unit."""
     if is_shared(name):
-        group, fname = split_name(name)
+        group, fname = split_name(shared_field(name))
         default = getattr(getattr(Parameters(), group), fname)
         if isinstance(default, tuple):
             raise ValueError(f"{name} holds {len(default)} values and cannot be a sweep axis")
+        if is_special(group, fname):
+            raise ValueError(f"{name} names a file or a choice, not a number: it cannot be a sweep axis")
         return ("int" if isinstance(default, int) else "float"), field_info(group, fname)["unit"]
-    check_name(name, SWEEP_PARAMETERS, "sweep parameter")
+    check_name(name, {**SWEEP_PARAMETERS, **SHARED_ALIASES}, "sweep parameter")
     return SWEEP_PARAMETERS[name]
 
 
@@ -111,7 +125,7 @@ def check_axis(name: str, values: list) -> None:
     """Reject impossible values one by one (InstanceSpec.validate is per field, so checking
     each axis value alone covers the whole cartesian product at the cost of its sum)."""
     if is_shared(name):
-        group, fname = split_name(name)
+        group, fname = split_name(shared_field(name))
         for v in values:
             check_value(group, fname, v, f"--set {name}")
         return

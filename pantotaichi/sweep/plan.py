@@ -21,7 +21,7 @@ from ..params import KMH, EffectiveParams, Parameters, apply_overrides, flat_ove
 from ..params import load as load_params
 from .checks import check_engine_available, check_plan
 from .grammar import (axis_from_toml, axis_kind, check_axis, is_shared, parse_assignment, parse_axis,
-                      parse_param_override, spec_kwargs)
+                      parse_param_override, shared_field, spec_kwargs)
 
 
 EXECUTORS = ("local", "dask")
@@ -215,7 +215,8 @@ class SweepPlan:
         names = self.shared_axes
         for i, combo in enumerate(itertools.product(*(self.axes[n] for n in names))):
             shared = dict(zip(names, combo))
-            params = apply_overrides(self.params, flat_overrides(shared), "--set") if shared else self.params
+            named = {shared_field(n): v for n, v in shared.items()}
+            params = apply_overrides(self.params, flat_overrides(named), "--set") if shared else self.params
             yield SweepBlock(i, i * self.n_per_block, self.n_per_block, shared, params)
 
     def iter_specs(self, start: int = 0) -> Iterator[InstanceSpec]:

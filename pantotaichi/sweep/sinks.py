@@ -15,18 +15,20 @@ import tempfile
 
 from pathlib import Path
 
-from ..indices import INDEX_KEYS
+from ..indices import ACCEPTANCE_KEYS, INDEX_KEYS
 from ..io.jsondata import jsonable
 from ..io.paths import check_writable
 from ..params import KMH, to_toml
 
 SPEC_COLUMNS = ("speed_kmh", "scenario", "friction_seed", "height_seed", "l0", "lk", "kb", "cb",
                 "F0", "support_factor", "static_uplift")
-INDEX_COLUMNS = INDEX_KEYS + ("pearson_pitch_diff", "xcorr_max", "xcorr_lag")
+INDEX_COLUMNS = INDEX_KEYS + ("pearson_pitch_diff", "xcorr_max", "xcorr_lag") + ACCEPTANCE_KEYS
 ROW_COLUMNS = ("instance",) + SPEC_COLUMNS + ("status",) + INDEX_COLUMNS + ("divergence", "params_hash")
 """CSV columns: units speed_kmh [km/h], l0 lk [m], kb [N/m], cb [N s/m], F0 static_uplift
-[N]; eta_phi [deg], eta_sigma max min mean std [N], eta_U [%], xcorr_lag [s]; then one
-column per shared-parameter axis (``line.support_stiffness`` ..., SI units)."""
+[N]; eta_phi [deg], eta_sigma max min mean std [N], eta_U [%], xcorr_lag [s]; the acceptance
+summary (``indices.ACCEPTANCE_KEYS``: lp20_* [N] of the 20 Hz low-passed force, contact_loss_pct
+[%], low_force_flag 1 when F_m − 3σ ≤ 0); then one column per shared-parameter axis
+(``line.support_stiffness``, ``start_position_m`` ..., SI units)."""
 
 
 def result_row(instance: int, spec, result) -> dict:
