@@ -111,6 +111,25 @@ def acceptance(total: np.ndarray, sample_rate: float) -> dict:
             "low_force_flag": float(lo <= 0.0) if lo == lo else nan}
 
 
+PSD_SEGMENT = 1.0
+"""Length of the Welch segments of :func:`band_rms` [s]: 1 Hz resolution, Hann window, 50 % overlap."""
+
+
+def band_rms(total: np.ndarray, sample_rate: float, bands) -> list:
+    """RMS [N] of the fluctuation of F_Σ (N,) [N] in each band (lo, hi) [Hz], lo ≤ f < hi:
+    √(Σ S(f) Δf) of the Welch PSD S [N²/Hz] (mean removed; segments of :data:`PSD_SEGMENT`
+    or the whole series if shorter). The same segments at any sampling rate, so a recording
+    and the model compare band by band."""
+    from scipy.signal import welch
+    total = np.asarray(total, float)
+    n = min(len(total), int(round(PSD_SEGMENT * sample_rate)))
+    if n < 4:
+        return [float("nan")] * len(bands)
+    f, pxx = welch(total, fs=sample_rate, nperseg=n, detrend="constant", window="hann")
+    df = f[1] - f[0]
+    return [float(np.sqrt(np.sum(pxx[(f >= lo) & (f < hi)]) * df)) for lo, hi in bands]
+
+
 def compute(t, strip_force, pitch, window_start, sample_rate, *, thresholds=DEFAULT_THRESHOLDS,
             extended: bool = False) -> dict:
     """All indices of one instance as a flat dict of floats (plus the risk curve), with the

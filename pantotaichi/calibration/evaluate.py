@@ -22,6 +22,7 @@ from ..model.build import line_spans
 from .batching import merge_models, split_candidate
 from .free import overrides
 from .objective import score
+from .record import model_value
 
 DECIMALS = 12
 
@@ -179,9 +180,9 @@ class Evaluator:
         for m in members:
             n = m.model.n_instances
             part, i = results[i:i + n], i + n
-            targets = self.cases[m.case_index].targets
-            m.cand.stats[m.case_index] = np.array([[float(r.indices.get(t.statistic, math.nan)) for r in part]
-                                                   for t in targets])
+            case = self.cases[m.case_index]
+            m.cand.stats[m.case_index] = np.array([[model_value(t, r, case.timeline) for r in part]
+                                                   for t in case.targets])
             if any(r.status != "ok" for r in part):
                 m.cand.fail("diverged")
 

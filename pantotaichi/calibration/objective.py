@@ -78,7 +78,7 @@ def residual_rows(cases, stats: list) -> list:
         for k, t in enumerate(case.targets):
             vals = s[k]
             spread = float(np.std(vals, ddof=1)) if len(vals) > 1 else 0.0
-            rows.append({"case": case.name, "statistic": t.statistic, "unit": t.unit, "measured": t.measured,
+            rows.append({"case": case.name, "statistic": t.key, "unit": t.unit, "measured": t.measured,
                          "weight": t.weight, "tolerance": t.tolerance, "scale": t.scale_value, "side": t.side,
                          "model_mean": float(np.mean(vals)), "seed_spread": spread,
                          "seed_min": float(np.min(vals)), "seed_max": float(np.max(vals)),

@@ -1,7 +1,7 @@
 """What a calibration is asked to do: targets, free parameters, start, method and solver settings."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..config import EngineConfig
 from ..model import VARIANTS
@@ -62,8 +62,12 @@ class CalibrationSetup:
         return tuple(h0 / 2**i for i in range(self.refine_steps))
 
     def engine_config(self) -> EngineConfig:
-        """The engine's settings, keeping indices only (no histories, no beam snapshots)."""
-        return (self.config or EngineConfig()).indices_only()
+        """The engine's settings, keeping indices only (no histories, no beam snapshots); the
+        histories too when a target is a PSD band of a recorded force (computed from them)."""
+        config = (self.config or EngineConfig()).indices_only()
+        if any(t.band is not None for c in self.targets.cases for t in c.targets):
+            config = replace(config, keep_histories=True)
+        return config
 
     def validate(self) -> None:
         """One-line ``ValueError`` for a bad setting, before anything runs."""

@@ -7,7 +7,10 @@ target ``min = { value = 0.0, tolerance = 5.0, scale = 112.44, side = "at-most" 
 (:meth:`Target.error`). Optional top-level
 ``name``, ``seeds`` (the seeds of every case that lists none) and ``[free]`` (free
 parameters, ``"line.wire_irregularity_rms" = "0:4e-3"``, used when the command line
-names none). Every problem is a one-line ``ValueError``/``OSError`` (docs/cli.md).
+names none). A case may instead name a recorded force, ``record = "force.csv"`` (path relative
+to the targets file; :mod:`.record`): its statistics, computed as the model's, become the
+targets (``record_statistics`` picks them; ``psd_bands`` adds band RMS targets). Every
+problem is a one-line ``ValueError``/``OSError`` (docs/cli.md).
 """
 from __future__ import annotations
 
@@ -36,6 +39,7 @@ STATISTICS = {
     "eta_phi": ("deg", "maximum panhead pitch η_φ"),
     "eta_sigma": ("N", "η_σ, the same as std"),
     "eta_U": ("%", "dual-strip load imbalance η_U"),
+    "psd_rms": ("N", "RMS of F_Σ in a frequency band (Welch PSD, 1 s Hann segments): a record case's psd_bands"),
 }
 """Statistics a case may name: ``Result.indices`` keys (window statistics, SPEC §4; the
 ``lp20_*`` and ``stat_*`` ones are the engines' extended indices) → (unit, meaning)."""
@@ -50,7 +54,7 @@ SIDES = ("both", "at-most", "at-least")
 """How a target counts a deviation: both ways, only above (the measured value is an upper
 bound) or only below (a lower bound)."""
 _CASE_KEYS = ("name", "speed", "scenario", "seeds", "friction_seeds", "start", "t_end", "window_start",
-              "statistics")
+              "statistics", "record", "record_statistics", "psd_bands")
 
 
 def default_seeds(n: int) -> tuple:
@@ -79,6 +83,7 @@ class Target:
     tolerance: float = 0.0
     scale: float | None = None
     side: str = "both"
+    band: tuple | None = None          # (lo, hi) [Hz] of a ``psd_rms`` target
 
     def __post_init__(self):
         if self.side not in SIDES:
@@ -89,6 +94,13 @@ class Target:
     @property
     def unit(self) -> str:
         return STATISTICS[self.statistic][0]
+
+    @property
+    def key(self) -> str:
+        """The target's name in tables: the statistic, or ``psd_rms[lo-hi Hz]`` of a band."""
+        if self.band is None:
+            return self.statistic
+        return f"psd_rms[{self.band[0]:g}-{self.band[1]:g} Hz]"
 
     @property
     def scale_value(self) -> float:
@@ -128,6 +140,7 @@ class Case:
     targets: tuple = ()
     height_seeds: tuple | None = None
     friction_seeds: tuple | None = None
+    record: dict | None = None         # a record case: the file's path and sha256 (:mod:`.record`)
 
     def seed_pairs(self, n_default: int) -> list:
         """(height_seed, friction_seed) of every realisation of this case."""
@@ -140,7 +153,8 @@ class Case:
         return {"name": self.name, "speed_kmh": self.speed / KMH, "scenario": self.scenario,
                 "start": tl.start, "t_end": tl.t_end, "window_start": tl.window_start,
                 "seeds": [list(p) for p in self.seed_pairs(n_default)],
-                "statistics": {t.statistic: t.describe() for t in self.targets}}
+                "statistics": {t.key: t.describe() for t in self.targets},
+                **({"record": self.record} if self.record else {})}
 
 
 @dataclass(frozen=True)
@@ -168,7 +182,7 @@ def load_targets(path) -> CalibrationTargets:
     cases = data.get("case")
     if not isinstance(cases, list) or not cases or not all(isinstance(c, dict) for c in cases):
         raise ValueError(f"{where}: needs at least one [[case]] table with speed and [case.statistics]")
-    parsed = tuple(_case(c, i, where, seeds) for i, c in enumerate(cases))
+    parsed = tuple(_case(c, i, where, seeds, path.parent) for i, c in enumerate(cases))
     names = [c.name for c in parsed]
     if len(set(names)) < len(names):
         raise ValueError(f"{where}: case names must differ, got {names}")
@@ -178,7 +192,7 @@ def load_targets(path) -> CalibrationTargets:
                               str(path))
 
 
-def _case(table: dict, i: int, where: str, seeds) -> Case:
+def _case(table: dict, i: int, where: str, seeds, base: Path) -> Case:
     label = f"{where}: case {table.get('name', i + 1)!s}"
     for key in table:
         _known(key, _CASE_KEYS, "key in [[case]]", label)
@@ -195,12 +209,49 @@ def _case(table: dict, i: int, where: str, seeds) -> Case:
     frictions = _seeds(table["friction_seeds"], f"{label}: friction_seeds") if "friction_seeds" in table else None
     if frictions is not None and (heights is None or len(frictions) != len(heights)):
         raise ValueError(f"{label}: friction_seeds needs seeds of the same length")
+    timeline = _timeline(table, label)
+    if "record" in table:
+        targets, record = _record_targets(table, timeline, base, label)
+        return Case(str(table.get("name", f"case {i + 1}")), speed, scenario, timeline, targets, heights, frictions,
+                    record)
+    for key in ("record_statistics", "psd_bands"):
+        if key in table:
+            raise ValueError(f"{label}: {key} needs a record = \"force.csv\"")
     stats = table.get("statistics")
     if not isinstance(stats, dict) or not stats:
-        raise ValueError(f"{label}: needs a [case.statistics] table of measured values, e.g. std = 21.03")
+        raise ValueError(f"{label}: needs a [case.statistics] table of measured values, e.g. std = 21.03, "
+                         f"or a record = \"force.csv\"")
     targets = tuple(_target(k, v, label) for k, v in stats.items())
-    return Case(str(table.get("name", f"case {i + 1}")), speed, scenario, _timeline(table, label), targets,
-                heights, frictions)
+    return Case(str(table.get("name", f"case {i + 1}")), speed, scenario, timeline, targets, heights, frictions)
+
+
+def _record_targets(table: dict, timeline: Timeline, base: Path, label: str) -> tuple:
+    """(targets, record description) of a record case (:mod:`.record`)."""
+    from . import record as rec
+    if "statistics" in table:
+        raise ValueError(f"{label}: give [case.statistics] or record, not both")
+    if not isinstance(table["record"], str):
+        raise ValueError(f"{label}: record must be a file path (a string), got {table['record']!r}")
+    t, force, ref = rec.read_record(table["record"], base, label)
+    t, force, rate = rec.window(t, force, timeline, ref.name, label)
+    values = rec.statistics(t, force, timeline, rate)
+    default = rec.RECORD_STATISTICS + (("eta_U",) if force.shape[1] == 2 else ())
+    names = table.get("record_statistics", list(default))
+    if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
+        raise ValueError(f"{label}: record_statistics must be a list of statistic names, e.g. [\"std\", \"mean\"]")
+    for n in names:
+        _known(n, rec.CHOOSABLE, "statistic of a recording", label)
+    if "eta_U" in names and force.shape[1] < 2:
+        raise ValueError(f"{label}: eta_U needs the per-strip columns f1_n, f2_n in {ref.name}")
+    scale = abs(values["mean"])            # a statistic recorded as 0 (min in contact loss) is relative to F_m
+    targets = [Target(n, values[n], scale=None if values[n] != 0.0 else scale) for n in dict.fromkeys(names)]
+    if "psd_bands" in table:
+        bands = rec.check_bands(table["psd_bands"], rate, label)
+        targets += [Target("psd_rms", v, band=b) for b, v in zip(bands, rec.band_values(t, force, timeline, rate,
+                                                                                     bands))]
+    if any(not math.isfinite(x.measured) for x in targets):
+        raise ValueError(f"{label}: {ref.name}: a statistic of the recording is not finite (window too short?)")
+    return tuple(targets), {"path": ref.path, "sha256": ref.sha256, "sample_rate_hz": rate, "n_strips": force.shape[1]}
 
 
 def _timeline(table: dict, label: str) -> Timeline:
