@@ -24,7 +24,7 @@ from dataclasses import fields, replace
 import numpy as np
 
 from ..model import DESIGN_FIELDS
-from ..params import GROUPS, Parameters, apply_overrides, field_names
+from ..params import GROUPS, Parameters, apply_overrides, field_names, linefiles
 
 SPEC_ROUTED = {**{("pantograph", f): k for k, f in DESIGN_FIELDS.items()},
                ("pantograph", "static_uplift"): "static_uplift"}
@@ -57,10 +57,21 @@ def split_candidate(base: Parameters, overrides: dict, where: str) -> tuple:
     model_params = apply_overrides(base, model_ov, where)
     key = model_params
     for group in GROUPS:
-        reset = {n: getattr(getattr(base, group), n) for n in ARRAY_ONLY.get(group, ())}
+        reset = {n: getattr(getattr(base, group), n) for n in _array_only(base, group)}
         if reset:
             key = replace(key, **{group: replace(getattr(key, group), **reset)})
     return full, model_params, spec_kw, key
+
+
+def _array_only(base: Parameters, group: str) -> tuple:
+    """:data:`ARRAY_ONLY` of ``group``; not the support stiffness when a survey gives each
+    support's own (``stiffness_n_per_m``): k_s,0 then sits only on the spans added around it,
+    which a factor cannot carry."""
+    names = ARRAY_ONLY.get(group, ())
+    survey = base.line.survey
+    if group == "line" and survey is not None and "stiffness_n_per_m" in linefiles.columns(survey):
+        names = tuple(n for n in names if n != "support_stiffness")
+    return names
 
 
 def _same(a, b) -> bool:
