@@ -26,6 +26,9 @@ def test_every_field_has_unit_source_and_a_range_holding_its_default():
             info = field_info(group, f.name)
             assert info["unit"] and info["source"], f"{group}.{f.name}"
             value = getattr(getattr(p, group), f.name)
+            if info["range"] is None:      # a data file (default: none) or a word among its choices
+                assert ("file" in info and value is None) or value in info["choices"], f"{group}.{f.name}"
+                continue
             for v in (value if isinstance(value, tuple) else (value,)):
                 assert info["range"].contains(float(v)), f"{group}.{f.name} = {v}"
 
