@@ -258,7 +258,7 @@ def test_bad_profile_joints_and_stretch_are_refused(tmp_path):
          "the stretch from 400 m to 433.333 m (start_position + travel of the fastest instance) lies outside the survey"),
         ('[line]\nstart_position = 40.0\n', None, None, "line.start_position = 40 m needs a surveyed line"),
         ('[line]\nwire_profile_mode = "sum"\n', None, None, "line.wire_profile_mode = 'sum': choose from replace, add"),
-        ('[line]\nwire_profile = "p.csv"\n', "p.csv", "x_m,dz_m\n0,0\n30,0\n", "the wire profile covers 0–30 m"),
+        ('[line]\nwire_profile = "p.csv"\n', "p.csv", "x_m,dz_m\n0,0\n30,0\n", "the wire profile covers 0–30 m; the run goes from 16 to 49.3333 m"),
     ]
     for toml, name, text, match in cases:
         if name:
@@ -277,3 +277,24 @@ def test_run_covers_a_length(tmp_path):
     with pytest.raises(ValueError, match="not both"):
         run_end(4.0, 100.0, [72.0])
 
+
+
+def test_hermite_bending_waves():
+    """docs/surveyed-line.md "The shortest wavelength resolved": the eigenfrequencies of a
+    simply supported beam of 2 m Hermite elements against (mπ/L)²√(EI/ρA): a bending
+    wavelength of 4 L_e within 0.4 %, 2.5 L_e within 2.35 % (measured 0.395 % and 2.304 %)."""
+    from scipy.linalg import eigh
+    from pantotaichi.model import beam
+    ei, rho_a, le, n = 2.2e5, 7.2, 2.0, 40
+    length, nd = n * le, 2 * (n + 1)
+    k, m = np.zeros((nd, nd)), np.zeros((nd, nd))
+    for e in range(n):
+        k[2 * e:2 * e + 4, 2 * e:2 * e + 4] += beam.element_stiffness(ei, le)
+        m[2 * e:2 * e + 4, 2 * e:2 * e + 4] += beam.element_mass(rho_a, le)
+    keep = [i for i in range(nd) if i not in (0, nd - 2)]         # y = 0 at both ends
+    w = np.sqrt(eigh(k[np.ix_(keep, keep)], m[np.ix_(keep, keep)], eigvals_only=True))
+
+    def error(wavelength):
+        mode = int(round(2 * length / wavelength))
+        return w[mode - 1] / ((mode * np.pi / length) ** 2 * np.sqrt(ei / rho_a)) - 1
+    assert 0 < error(4 * le) < 0.004 and 0 < error(2.5 * le) < 0.0235

@@ -128,9 +128,8 @@ def build_model(specs, params: Parameters | None = None, variant: str = "multibo
         heights = heights + line.height_offsets
     mu = np.array([scenario.friction_samples(s.scenario, mesh.length, params.friction, s.friction_seed)
                    for s in specs])
-    reach = panto.contact_reach(float(np.max(l0)))
     travel = float(np.max(speed)) * (timeline.t_end - timeline.t_run)
-    rough = _roughness(params, mesh, specs, (s0 - reach, s0 + travel + reach))
+    rough = _roughness(params, mesh, specs, (s0, s0 + travel))
     qc0 = _static_profiles(mesh, factor, heights)
     body = panto.build_body(params)
     offsets = panto.contact_offsets(specs)
@@ -178,7 +177,8 @@ def _line(params: Parameters, n_spans: int, elements_per_span: int, mesh=None) -
 def _roughness(params: Parameters, mesh, specs, path: tuple) -> np.ndarray:
     """r(s) samples per instance (N, n_mu) [m]: the synthetic field of each height seed, the
     measured profile resampled (``line.wire_profile``, mode ``replace``), or both added
-    (mode ``add``); ``path``: the contacts' span [m, mesh coordinates] the profile must cover."""
+    (mode ``add``); ``path``: the reference point's path [m, mesh coordinates], which the
+    profile must cover."""
     lp, h = params.line, params.friction.sample_spacing
     synthetic = lp.wire_profile is None or lp.wire_profile_mode == "add"
     rough = np.array([scenario.wire_profile(mesh.length, h, lp, s.height_seed) for s in specs]) if synthetic else None

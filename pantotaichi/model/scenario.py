@@ -126,26 +126,23 @@ def measured_profile(ref, origin: float, n: int, spacing: float, path: tuple) ->
     (median spacing ≥ ``spacing``) is interpolated linearly at the grid points, so a profile
     given on the grid itself is taken bit for bit; a finer profile is averaged over each grid
     cell [s_k − h/2, s_k + h/2] (the exact mean of its linear interpolant), which removes most
-    of what the grid cannot hold (wavelengths below 2h). Where the profile has no data r = 0;
-    the contacts' ``path`` (s_min, s_max) [m, mesh coordinates] must lie within it."""
+    of what the grid cannot hold (wavelengths below 2h). Beyond its ends the profile keeps its
+    end values; the reference point's ``path`` (s_start, s_end) [m, mesh coordinates] must lie
+    within it."""
     from ..params import linefiles
     cols = linefiles.columns(ref)
     x, z = cols["x_m"], cols["dz_m"]
     lo, hi = origin + path[0], origin + path[1]
     if lo < x[0] or hi > x[-1]:
-        raise ValueError(f"{ref.name}: the wire profile covers {x[0]:g}–{x[-1]:g} m; the contacts run over "
-                         f"{lo:g}–{hi:g} m (line positions)")
+        raise ValueError(f"{ref.name}: the wire profile covers {x[0]:g}–{x[-1]:g} m; the run goes from "
+                         f"{lo:g} to {hi:g} m (line positions)")
     grid = origin + np.arange(n) * spacing
     inside = (grid >= x[0]) & (grid <= x[-1])
-    out = np.zeros(n)
+    out = np.interp(grid, x, z)           # the end values beyond the profile's ends
     if len(x) > 1 and np.median(np.diff(x)) < spacing:
         a, b = grid - spacing / 2, grid + spacing / 2
         cell = inside & (a >= x[0]) & (b <= x[-1])
         out[cell] = (_integral(x, z, b[cell]) - _integral(x, z, a[cell])) / spacing
-        edge = inside & ~cell
-        out[edge] = np.interp(grid[edge], x, z)
-    else:
-        out[inside] = np.interp(grid[inside], x, z)
     return out
 
 
