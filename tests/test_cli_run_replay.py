@@ -52,8 +52,22 @@ def test_replay_prints_the_same_indices(archived):
     data = json.loads(res.stdout)
     assert data["metadata"]["engine"] == "numpy" and data["metadata"]["archive"]["complete"]
     assert data["instances"][0]["indices"] == json.loads(run_res.stdout)["instances"][0]["indices"]
+    assert data["instances"][0]["acceptance"] == json.loads(run_res.stdout)["instances"][0]["acceptance"]
     table = invoke("replay", out / "run.mcap")
     assert table.exit_code == 0 and "engine: numpy" in table.stdout and "adverse" in table.stdout
+    assert "acceptance (EN 50367 style)" in table.stdout and "F_m−3σ" in table.stdout
+
+
+def test_acceptance_of_an_archive_without_it_comes_from_its_histories(archived):
+    """An archive written before the acceptance summary existed: replay computes it from the
+    histories with the header's window, the same function on the same samples as the run."""
+    from pantotaichi.indices import ACCEPTANCE_KEYS
+    out, run_res = archived
+    meta, (r,) = read_archive(out / "run.mcap", strict=True)
+    want = {k: r.indices.pop(k) for k in ACCEPTANCE_KEYS}
+    tl = meta["timeline"]
+    assert r.acceptance(tl["window_start"], tl["sample_rate"]) == want
+    assert json.loads(run_res.stdout)["instances"][0]["acceptance"]["lp20_stat_min"] == want["lp20_stat_min"]
 
 
 def test_replay_of_a_truncated_archive_warns_and_exits_1(archived, tmp_path):

@@ -275,7 +275,8 @@ def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
     run.validate()
     eff = params if isinstance(params, EffectiveParams) else load_params(params)
     if loaded.params:
-        eff = eff.with_overrides({k: dict(v) for k, v in loaded.params.items()}, Path(sweep_file).name)
+        eff = eff.with_overrides({k: dict(v) for k, v in loaded.params.items()}, Path(sweep_file).name,
+                                 base=Path(sweep_file).resolve().parent)   # data files beside the sweep file
     cli = {}
     for text in param_args:
         section, fname, value = parse_param_override(text)
