@@ -129,7 +129,8 @@ def sweep(
     set_: List[str] = typer.Option([], "--set", "-s", metavar="NAME=SPEC",
                                    help="sweep axis: NAME=START:STOP:NUM (grid, NUM points) or NAME=v1,v2 (list); "
                                         "repeatable; speed in km/h; NAME is a per-instance parameter (speed, kb, "
-                                        "...) or a shared one, GROUP.FIELD (line.support_stiffness, ...)"),
+                                        "...) or a shared one, GROUP.FIELD (line.support_stiffness, ...), or start_position_m "
+                                        "(the stretch of a surveyed line)"),
     file: Optional[Path] = typer.Option(None, "--file", "-f", help="TOML sweep file (tables sweep, run, params.*)"),
     params_spec: Optional[str] = PARAMS,
     param: List[str] = typer.Option([], "--param", metavar="SECTION.FIELD=VALUE",

@@ -179,7 +179,7 @@ class SupportLayout:
     origin: float = 0.0
 
 
-def elements_per_span(spans, elements_per_span: int, nominal_span: float) -> np.ndarray:
+def span_element_counts(spans, elements_per_span: int, nominal_span: float) -> np.ndarray:
     """Elements of each span: at least ``elements_per_span``, more in a span longer than
     ``nominal_span`` so that no element is longer than nominal_span / elements_per_span
     (n_i = max(n, ⌈L_i n / L_nom⌉), with a 1e-9 relative allowance against round-off)."""

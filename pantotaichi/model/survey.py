@@ -16,7 +16,7 @@ so a stretch whose reference path [S, S + d] leaves the survey is refused. The m
 at its first support: mesh coordinate x is line position ``origin + x``; the start is
 s0 = S − origin in mesh coordinates. Every span gets at least ``elements_per_span``
 elements, more in a span longer than the survey's median span
-(:func:`~pantotaichi.model.line.elements_per_span`).
+(:func:`~pantotaichi.model.line.span_element_counts`).
 """
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import LineParams, linefiles
-from .line import SupportLayout, elements_per_span as span_elements
+from .line import SupportLayout, span_element_counts
 
 
 @dataclass(frozen=True)
@@ -108,7 +108,7 @@ def build_stretch(lp: LineParams, n_spans: int, elements_per_span: int) -> Stret
     heights = np.zeros(len(pos))
     heights[surveyed] = cols["height_offset_m"][idx]
     nominal = float(np.median(np.diff(x)))
-    layout = SupportLayout(support_x, span_elements(np.diff(support_x), elements_per_span, nominal),
+    layout = SupportLayout(support_x, span_element_counts(np.diff(support_x), elements_per_span, nominal),
                            per_support("stiffness_n_per_m", lp.support_stiffness),
                            per_support("clamp_mass_kg", lp.support_mass), joint_positions(lp, origin, support_x[-1]),
                            origin)
