@@ -203,7 +203,7 @@ def build_line_from_layout(params: LineParams, layout: SupportLayout, *, uniform
     if uniform_if_equal and np.all(spans == spans[0]) and np.all(counts == counts[0]):
         nodes = _Nodes(n_el, spans[0] / counts[0], None, support_dof, x)
     else:
-        pos = np.concatenate([x[i] + spans[i] * np.arange(c) / c for i, c in enumerate(counts)] + [x[-1:]])
+        pos = np.concatenate([x[i] + spans[i] * (np.arange(c) / c) for i, c in enumerate(counts)] + [x[-1:]])
         nodes = _Nodes(n_el, float(np.max(np.diff(pos))), pos, support_dof, x)
     return _assemble(params, replace(nodes, stiffness=layout.stiffness, clamp_mass=layout.clamp_mass,
                                      joints=layout.joints, origin=float(layout.origin)))
