@@ -99,6 +99,65 @@ def test_support_reference_heights_lift_the_line_rigidly():
     assert np.allclose(q[0::2], 2e-3, atol=1e-15) and np.allclose(q[1::2], 0.0, atol=1e-15)
 
 
+# ------------------------------------------------------------------ unequal spans
+
+def two_spans(elements: int, support_stiffness: float = K_STIFF):
+    """Spans of 3 m and 5 m (a surveyed line's unequal spans): elements of 3/n and 5/n m."""
+    p = LineParams(span=SPAN, mass_per_length=RHO_A, bending_stiffness=EI, support_stiffness=support_stiffness,
+                   support_mass=0.0, joint_mass=0.0)
+    return line.build_line_from_supports(p, [0.0, 3.0, SPAN], elements_per_span=elements)
+
+
+def test_unequal_spans_are_nodally_exact():
+    # Hermite elements give the exact nodal values of an Euler–Bernoulli beam for consistent
+    # loads on any mesh (the Green's function is piecewise cubic), so the continuous two-span
+    # beam meshed with 3 elements per span (1 m and 5/3 m) and with 15 (0.2 m and 1/3 m,
+    # whose nodes include the coarse ones) agree at the shared nodes to round-off
+    # (cond(K) ~ k_s L_e³/EI ~ 1e8 → ~1e-8 relative), under a point load at 5.5 m (inside an
+    # element of both) and under gravity (measured: 2.3e-13).
+    coarse, fine = two_spans(3), two_spans(15)
+    assert not coarse.uniform and np.allclose(np.diff(coarse.node_x), [1, 1, 1, 5 / 3, 5 / 3, 5 / 3], rtol=1e-15)
+    assert np.array_equal(coarse.node_x[coarse.support_dof // 2], [0.0, 3.0, SPAN])
+    shared = np.searchsorted(fine.node_x, coarse.node_x)
+    assert np.allclose(fine.node_x[shared], coarse.node_x, rtol=0, atol=1e-12)
+    for load in (lambda m: -1000.0 * m.point_vectors([5.5])[0], lambda m: m.gravity_load):
+        qc, qf = static_solve(coarse, load(coarse)), static_solve(fine, load(fine))
+        scale = np.max(np.abs(qf[0::2]))
+        print(f"measured: unequal spans, coarse vs fine nodal deflection {np.max(np.abs(qc[0::2] - qf[2 * shared])) / scale:.1e}")
+        np.testing.assert_allclose(qc[0::2], qf[2 * shared], rtol=0, atol=1e-8 * scale)
+        np.testing.assert_allclose(qc[1::2], qf[2 * shared + 1], rtol=0, atol=1e-8 * np.max(np.abs(qf[1::2])))
+    assert np.sum(coarse.gravity_load[0::2]) == pytest.approx(-RHO_A * G * SPAN, rel=1e-12)
+
+
+def test_equal_spans_from_supports_match_the_uniform_line():
+    # The same layout from support positions (node positions computed, not multiples of L_e):
+    # the same matrices to round-off in the element lengths (1e-15 relative).
+    p = LineParams()
+    uniform = line.build_line(p, n_spans=5, elements_per_span=3)
+    surveyed = line.build_line_from_supports(p, np.arange(6) * p.span, elements_per_span=3)
+    assert uniform.uniform and not surveyed.uniform
+    assert np.array_equal(uniform.support_dof, surveyed.support_dof) and uniform.n_dof == surveyed.n_dof
+    np.testing.assert_allclose(surveyed.node_x, uniform.node_x, rtol=1e-15, atol=1e-13)
+    for name in ("mass_band", "beam_stiffness_band", "gravity_load"):
+        a, b = getattr(surveyed, name), getattr(uniform, name)
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.max(np.abs(b)), err_msg=name)
+    with pytest.raises(ValueError, match="increasing"):
+        line.build_line_from_supports(p, [0.0, 5.0, 4.0])
+
+
+def test_locate_on_nodes_matches_the_uniform_rule():
+    # beam.locate_nodes on the nodes of a uniform mesh: the element ⌊x / L_e⌋ (a point on a
+    # node in the element it starts, clipped at both ends) and ξ to round-off.
+    le, n_el = 0.75, 12
+    nodes = np.arange(n_el + 1) * le
+    rng = np.random.default_rng(3)
+    x = np.concatenate([rng.uniform(-1.0, n_el * le + 1.0, 200), nodes])
+    e_u, xi_u = beam.locate(x, le, n_el)
+    e_n, xi_n, le_n = beam.locate_nodes(x, nodes)
+    assert np.array_equal(e_u, e_n) and np.allclose(le_n, le, rtol=1e-15)
+    np.testing.assert_allclose(xi_n, xi_u, rtol=0, atol=1e-12)
+
+
 # ------------------------------------------------------------------ frequencies
 
 def ss_frequencies(elements: int, modes: int) -> np.ndarray:
@@ -292,17 +351,23 @@ def test_moving_loads_superpose_and_damping_dissipates():
     assert e[-1] < e[0]
 
 
-def test_convective_term_is_the_time_derivative_of_the_wire_height():
+@pytest.mark.parametrize("spans", ["equal", "unequal"])
+def test_convective_term_is_the_time_derivative_of_the_wire_height(spans):
     # SPEC §2.3: d/dt [N(ξ(t)) q_e(t)] = N q̇_e + (v/L_e) N′ q_e. Check contact.wire_at's
     # ẏ_c against a central difference of y_c along a moving-load response (dense
     # solution, step τ = 1e-5 s: O(τ² · d³y/dt³) ≈ 1e-9 m/s, far below |ẏ_c| ~ 1e-3).
-    mesh = simply_supported(8, support_stiffness=5e6)   # model Rayleigh damping: fast solve
+    # On unequal spans (elements of 0.75 m and 1.25 m) the contact point crosses from the
+    # short span into the long one, so L_e is each element's own.
+    if spans == "equal":
+        mesh, ahead = simply_supported(8, support_stiffness=5e6), 1.7   # model Rayleigh damping: fast solve
+    else:
+        mesh, ahead = two_spans(4, support_stiffness=5e6), -1.0
     v, tau = 25.0, 1e-5
     tc = np.array([0.101, 0.173, 0.229])
     t = np.sort(np.concatenate([tc - tau, tc, tc + tau]))
     res = moving_load_response(mesh, 1.0, [-500.0], v, [0.0], 0.25, t_eval=np.concatenate([[0.0], t]))
     q, qd = res.q[1:], res.v[1:]
-    s = (1.7 + v * t)[:, None]               # a contact point 1.7 m ahead of the load
+    s = (ahead + v * t)[:, None]             # a contact point ahead of (or behind) the load
     yc, ycd, _, _ = contact.wire_at(mesh, q, qd, s, np.full(len(t), v), moving=True)
     fd = (yc[2::3, 0] - yc[0::3, 0]) / (2 * tau)
     print(f"measured: convective ẏ_c vs central difference, max rel. error "

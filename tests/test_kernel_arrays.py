@@ -61,8 +61,7 @@ def test_launch_is_named():
     """The launch struct has the fields of ``arrays.Launch``; flags go in as 0 | 1; the
     record-nothing launch says so (no step count stands in for it)."""
     cpu = te.init_backend("cpu", "f64")
-    kern = te._kernels({"precision": "f64", "n_coords": 3, "n_contacts": 1, "wire_height": 5.0, "kj": 5e4,
-                        "cj": 0.0, "mu_spacing": 0.1, "rayleigh_alpha": 0.0, "rayleigh_beta": 0.0,
+    kern = te._kernels({"precision": "f64", "n_coords": 3, "n_contacts": 1, "contact_damped": False,
                         "variant": "lumped", "divergence_force": 1e5}, 1, cpu)
     quiet = arrays.Launch(n_steps=10, step0=0, t_start=0.0, dt=1e-4, stride=1)
     assert quiet.values()["record"] == 0 and quiet.values()["snapshot"] == 0
@@ -81,7 +80,7 @@ def test_compile_key_is_constants_lanes_arch(model):
     same_arch = te.Backend("auto", "f64", cpu.arch, cpu.threads + 1)
     assert te._kernels(consts, 1, cpu) is te._kernels(consts, 1, same_arch)
     assert te._kernels(consts, 1, cpu) is not te._kernels(consts, 2, cpu)
-    assert te._kernels(consts, 1, cpu) is not te._kernels({**consts, "kj": consts["kj"] * 2}, 1, cpu)
+    assert te._kernels(consts, 1, cpu) is not te._kernels({**consts, "contact_damped": True}, 1, cpu)
     assert te._compiled.cache_info().maxsize == te.KERNEL_CACHE_SIZE
     assert cpu.block_dim == 1 and te.block_dim_of("cuda") == 64
     assert te._stride(cpu, 1) == te.CPU_SPREAD and te._stride(te.Backend("gpu", "f64", "cuda", 1), 1) == 1

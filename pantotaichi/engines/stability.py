@@ -160,7 +160,7 @@ def nice_dt(limit: float) -> float:
 def instance_key(model, instance: int) -> tuple:
     """What the linearisation of ``instance`` depends on, as a hashable key: the parameter
     hash (``params.files.params_hash``), the variant, the timeline, the line (spans, elements
-    per span) and a digest of the instance's own arrays (speed, contact offsets, design
+    per span; the node positions of unequal spans) and a digest of the instance's own arrays (speed, contact offsets, design
     values, support factor and heights, friction and irregularity samples, q_c0 and the
     static state). Two instances with the same key have the same step map."""
     h = hashlib.sha256()
@@ -169,6 +169,8 @@ def instance_key(model, instance: int) -> tuple:
     for a in arrays:
         h.update(np.ascontiguousarray(a[instance], dtype=np.float64).tobytes())
     h.update(np.array(model.design.values_at(instance), dtype=np.float64).tobytes())
+    if not model.line.uniform:      # unequal spans: the node positions shape the step map
+        h.update(np.ascontiguousarray(model.line.node_x, dtype=np.float64).tobytes())
     return (params_hash(model.params), model.variant, repr(model.timeline), float(model.s0),
             float(model.mu_spacing), model.line.n_dof, model.meta.get("n_spans"), model.meta.get("elements_per_span"),
             h.hexdigest())

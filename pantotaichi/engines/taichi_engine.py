@@ -106,14 +106,15 @@ def init_backend(backend: str = "cpu", precision: str = "f64") -> Backend:
 
 
 def _constants(model, config) -> dict:
-    """Compile-time constants of the kernels (shared by the ensemble)."""
-    line, p = model.line, model.params
-    c = {"precision": config.precision, "n_coords": model.n_coords,
-         "n_contacts": model.n_contacts, "wire_height": float(line.params.wire_height),
-         "kj": float(p.contact.stiffness), "cj": float(p.contact.damping),
-         "mu_spacing": float(model.mu_spacing),
-         "rayleigh_alpha": float(line.params.rayleigh_alpha), "rayleigh_beta": float(line.params.rayleigh_beta),
-         "variant": model.variant, "divergence_force": float(config.divergence_force)}
+    """Compile-time constants of the kernels (shared by the ensemble): what shapes the code
+    (precision, pantograph variant and its coordinate and contact counts, whether the contact
+    law is damped, the pantograph's joint geometry) and the divergence bound. The line (its
+    mesh, wire height, Rayleigh factors, sample spacing) and the contact stiffness and
+    damping are runtime values (``layout.Run``, ``arrays.KERNEL_ARRAYS``), so every line
+    of a sweep, a calibration or a Dask worker shares one compiled kernel."""
+    c = {"precision": config.precision, "n_coords": model.n_coords, "n_contacts": model.n_contacts,
+         "contact_damped": bool(model.params.contact.damping > 0), "variant": model.variant,
+         "divergence_force": float(config.divergence_force)}
     c.update(model.pantograph.kernel_constants(model.body))   # e.g. the multibody joint geometry
     return c
 

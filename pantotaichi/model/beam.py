@@ -69,6 +69,18 @@ def locate(x, length, n_elements):
     return e, x / length - e
 
 
+def locate_nodes(x, node_x):
+    """Element index e, local coordinate ξ = (x − x_e) / L_e and element length L_e [m] of
+    positions ``x`` [m] on the mesh of nodes ``node_x`` (n_nodes,) [m], increasing, elements of
+    any length: e is the last element starting at or before x, clipped to the mesh (so a
+    point on a node lies in the element it starts, as :func:`locate`)."""
+    x = np.asarray(x, dtype=float)
+    node_x = np.asarray(node_x, dtype=float)
+    e = np.clip(np.searchsorted(node_x, x, side="right") - 1, 0, len(node_x) - 2)
+    le = (node_x[1:] - node_x[:-1])[e]
+    return e, (x - node_x[e]) / le, le
+
+
 def band_to_dense(band):
     """Dense symmetric matrix from lower band storage."""
     n = band.shape[1]

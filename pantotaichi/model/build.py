@@ -87,11 +87,13 @@ def line_spans(params: Parameters, timeline: Timeline, variant: str, max_speed: 
 
 def build_model(specs, params: Parameters | None = None, variant: str = "multibody",
                 elements_per_span: int = 4, timeline: Timeline | None = None,
-                n_spans: int | None = None) -> Model:
+                n_spans: int | None = None, *, mesh: line_mod.LineMesh | None = None) -> Model:
     """Build the :class:`Model` of an ensemble (SPEC §2–3). ``specs``: InstanceSpec list.
 
     ``n_spans``: a longer line than these specs need (an ensemble run in chunks passes the
-    whole ensemble's, so an instance's result never depends on its chunk).
+    whole ensemble's, so an instance's result never depends on its chunk). ``mesh``: a line
+    built beforehand (e.g. unequal spans, ``line.build_line_from_supports``) instead of the
+    uniform one of ``n_spans``; it must be as long as the run needs.
     """
     params = params or Parameters()
     check_params(params)
@@ -107,7 +109,11 @@ def build_model(specs, params: Parameters | None = None, variant: str = "multibo
     l0 = np.array([s.l0 for s in specs])
     needed = line_spans(params, timeline, variant, float(np.max(speed)), float(np.max(l0)))
     n_spans = needed if n_spans is None else max(int(n_spans), needed)
-    mesh = line_mod.build_line(params.line, n_spans, elements_per_span)
+    if mesh is None:
+        mesh = line_mod.build_line(params.line, n_spans, elements_per_span)
+    elif mesh.length < needed * params.line.span:
+        raise ValueError(f"the line is {mesh.length:g} m long; this run needs {needed * params.line.span:g} m")
+    n_spans = mesh.n_supports - 1
     s0 = params.line.lead_spans * params.line.span
     if np.any(l0 >= s0):
         raise ValueError("l0 too large: the rear strip would start off the line")

@@ -15,11 +15,11 @@ def contact_positions(s0: float, speed: np.ndarray, offsets: np.ndarray, t: floa
 def wire_at(line, qc: np.ndarray, vc: np.ndarray, s: np.ndarray, speed: np.ndarray, moving: bool):
     """Wire displacement y_c, velocity ẏ_c (with the convective term), element and N (SPEC §2.3).
 
-    y_ci = N(ξ_i) q_e;  ẏ_ci = N(ξ_i) q̇_e + (v/L_e) N′(ξ_i) q_e.
+    y_ci = N(ξ_i) q_e;  ẏ_ci = N(ξ_i) q̇_e + (v/L_e) N′(ξ_i) q_e, with L_e the length of the
+    element under contact i (``LineMesh.locate``: one length on a uniform mesh).
     Returns yc (N,k) [m], ycd (N,k) [m/s], e (N,k) element indices, nv (N,k,4).
     """
-    le = line.element_length
-    e, xi = beam.locate(s, le, line.n_elements)
+    e, xi, le = line.locate(s)
     nv = beam.shape_functions(xi, le)
     dofs = 2 * e[..., None] + np.arange(4)
     rows = np.arange(qc.shape[0])[:, None, None]

@@ -27,7 +27,7 @@ from typing import Callable
 import numpy as np
 from scipy.linalg import cholesky_banded
 
-from .layout import LaneSlots, OutputRow, design_matrix, run_vector
+from .layout import LaneSlots, OutputRow, design_matrix, element_cells, run_vector
 
 LANES, REAL, INT = "lanes", "real", "int"
 """Kinds of kernel arrays: ``LANES`` an ndarray (n_groups, m) of lane vectors (W reals, the W
@@ -132,6 +132,11 @@ KERNEL_ARRAYS = (
                 "sample rows of one launch (n_slots, n_rec, width), layout.OutputRow"),
     KernelArray("snap", REAL, 3, _ADV, lambda s: np.zeros((s.n_slots, s.n_snap, s.model.line.n_dof // 2)),
                 "beam snapshots of one launch: wire displacement per node [m] (n_slots, n_snap, n_nodes)"),
+    KernelArray("node_x", REAL, 1, _BOTH, lambda s: s.model.line.node_x, "node positions x_n [m] (n_nodes,)"),
+    KernelArray("elem_len", REAL, 1, _BOTH, lambda s: s.model.line.element_lengths,
+                "element lengths L_e [m] (n_elements,)"),
+    KernelArray("cell_element", INT, 1, _BOTH, lambda s: element_cells(s.model.line)[1],
+                "element at the start of each search cell (n_cells,), layout.element_cells"),
     KernelArray("run", REAL, 1, _BOTH, lambda s: run_vector(s.model), "run vector, slots of layout.Run / BodySlots"),
     KernelArray("acc", LANES, 2, _EVAL, lambda s: np.zeros_like(s.state[0]), "out: q̈_p (n_groups, n_p)"),
     KernelArray("force", LANES, 2, _EVAL, lambda s: np.zeros((len(s.state[0]), s.model.n_contacts)),

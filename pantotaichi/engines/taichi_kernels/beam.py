@@ -10,6 +10,8 @@ scalar broadcast to the lanes and each lane's substitution is the scalar one. Tw
 
 import taichi as ti
 
+from .layout import Run
+
 BANDWIDTH = 3   # Hermite beam elements couple the dofs of two neighbouring nodes
 
 
@@ -60,7 +62,7 @@ def make_scatter(kt, ops):
     return scatter
 
 
-def make_beam_stages(c: dict, kt, ops):
+def make_beam_stages(kt, ops):
     """The beam's part of one step, on the arrays ``a`` of the ``advance`` kernel (``arrays.py``):
 
     ``implicit_stage(a, g, grp, alive, dt, el, nm, F)``:
@@ -69,13 +71,15 @@ def make_beam_stages(c: dict, kt, ops):
     ``load_change(a, g, el2, nm2, F2, el1, nm1, F1)``: x ← M⁻¹ (Q² − Q¹);
     ``finish(a, g, alive, dt)``: v_c ← v_c + h/2 x. Lanes not ``alive`` keep their q_c, v_c
     (``lanes.keep``). h = ``dt`` [s]; ``el``, ``nm``, ``F``: the contacts' elements, shape
-    functions and forces (``contact.py``).
+    functions and forces (``contact.py``); α, β: the line's Rayleigh factors, runtime values
+    of the run vector (``layout.Run``).
     """
-    alpha, beta, lane, keep = c["rayleigh_alpha"], c["rayleigh_beta"], kt.lane, ops.keep
+    lane, keep = kt.lane, ops.keep
     scatter = make_scatter(kt, ops)
 
     @ti.func
     def implicit_stage(a: ti.template(), g, grp, alive, dt, el, nm, F):
+        alpha, beta = a.run[Run.RAYLEIGH_ALPHA], a.run[Run.RAYLEIGH_BETA]
         cw = 0.5 * dt * beta + 0.25 * dt * dt
         nd = a.qc.shape[1]
         for i in range(nd):

@@ -13,14 +13,14 @@ import taichi as ti
 from .layout import Run
 
 
-def make_interp(spacing: float, ops):
-    """``interp(tab, g, s)``: value and slope of the sampled profiles ``tab[slot, :]`` of the
-    lanes of group g (spacing ``spacing`` [m], linear between samples, clamped at the ends)
-    at s [m] (a lane)."""
+def make_interp(ops):
+    """``interp(tab, g, s, spacing)``: value and slope of the sampled profiles ``tab[slot, :]``
+    of the lanes of group g (spacing ``spacing`` [m], linear between samples, clamped at the
+    ends) at s [m] (a lane)."""
     gather = ops.gather
 
     @ti.func
-    def interp(tab: ti.template(), g, s):
+    def interp(tab: ti.template(), g, s, spacing):
         u = ti.min(ti.max(s / spacing, 0.0), tab.shape[1] - 1.000001)
         i = ti.cast(ti.floor(u), ti.i32)
         w = u - i
@@ -64,40 +64,74 @@ def make_strip_offset(kt):
     return kt.pantograph.make_offset_piece(kt)
 
 
-def make_one_contact(c: dict, kt, ops):
-    """``one_contact(a, g, s, ys, vs, speed, moving, le)`` → F, μF, element, shape functions,
-    μ, wire height of one contact of the lanes of group g at position s [m] for the contact
-    point's height ``ys`` [m] and velocity ``vs`` [m/s] (lanes), train ``speed`` [m/s],
-    ``moving`` (t ≥ t_r), element length ``le`` [m]; the beam and profiles from ``a``."""
-    wire0, kj, cj, lane = c["wire_height"], c["kj"], c["cj"], kt.lane
-    interp, wire_dot = make_interp(c["mu_spacing"], ops), make_wire_dot(ops)
+def make_locate(kt, ops):
+    """``locate(a, s)`` → element e (i32 lanes), local coordinate ξ and element length L_e
+    [m] (lanes) of the points s [m] (a lane), twin of ``LineMesh.locate`` (SPEC §2.3).
+
+    A uniform mesh (run slot ``UNIFORM_MESH`` = 1) keeps e = ⌊s / L_e⌋, ξ = s / L_e − e with
+    the one length of slot ``ELEMENT_LENGTH``. Otherwise (unequal spans) the search is
+    bounded: the cell ⌊s / h⌋ of a uniform grid of the shortest element's length h (slot
+    ``CELL_LENGTH``) names the element at the cell's start (``a.cell_element``); s lies in
+    that element or the next (a cell is no longer than any element), and one step down and
+    two up also absorb a cell index off by one from rounding; then ξ = (s − x_e) / L_e with
+    the element's own length (``a.node_x``, ``a.elem_len``). The flag is the same for every
+    lane (a branch, not a select)."""
+    lane, gather_line = kt.lane, ops.gather_line
 
     @ti.func
-    def wire_velocity(a: ti.template(), g, b, xi, n, speed, slope, moving):
+    def locate(a: ti.template(), s):
+        n_elements = a.qc.shape[1] // 2 - 1
+        le = lane(a.run[Run.ELEMENT_LENGTH])
+        e = ti.min(ti.max(ti.cast(ti.floor(s / le), ti.i32), 0), n_elements - 1)
+        xi = s / le - e
+        if a.run[Run.UNIFORM_MESH] < 0.5:
+            h = a.run[Run.CELL_LENGTH]
+            cell = ti.min(ti.max(ti.cast(ti.floor(s / h), ti.i32), 0), a.cell_element.shape[0] - 1)
+            e = gather_line(a.cell_element, cell)
+            e = ti.select((e > 0) & (s < gather_line(a.node_x, e)), e - 1, e)
+            for _up in ti.static(range(2)):
+                e = ti.select((e < n_elements - 1) & (s >= gather_line(a.node_x, e + 1)), e + 1, e)
+            le = gather_line(a.elem_len, e)
+            xi = (s - gather_line(a.node_x, e)) / le
+        return e, xi, le
+
+    return locate
+
+
+def make_one_contact(c: dict, kt, ops):
+    """``one_contact(a, g, s, ys, vs, speed, moving)`` → F, μF, element, shape functions,
+    μ, wire height of one contact of the lanes of group g at position s [m] for the contact
+    point's height ``ys`` [m] and velocity ``vs`` [m/s] (lanes), train ``speed`` [m/s],
+    ``moving`` (t ≥ t_r); the beam, the profiles and the line's runtime constants (wire height,
+    K_j, c_j, sample spacing: ``layout.Run``) from ``a``. Only whether the law is damped
+    (c_j > 0) is compiled in."""
+    damped, lane = c["contact_damped"], kt.lane
+    interp, wire_dot, locate = make_interp(ops), make_wire_dot(ops), make_locate(kt, ops)
+
+    @ti.func
+    def wire_velocity(a: ti.template(), g, b, xi, le, n, speed, slope, moving):
         """ẏ of the wire under the moving contact: Nᵀ v_c, plus V d(Nᵀq_c)/ds + V r'(s) while running."""
         ycd = wire_dot(a.vc, g, b, n)
         if moving:
-            le = a.run[Run.ELEMENT_LENGTH]
             ycd += speed / le * wire_dot(a.qc, g, b, hermite_slope(xi, le)) + speed * slope
         return ycd
 
     @ti.func
-    def one_contact(a: ti.template(), g, s, ys, vs, speed, moving, le):
-        n_elements = a.qc.shape[1] // 2 - 1
-        e = ti.min(ti.max(ti.cast(ti.floor(s / le), ti.i32), 0), n_elements - 1)
-        xi = s / le - e
+    def one_contact(a: ti.template(), g, s, ys, vs, speed, moving):
+        wire0, kj, spacing = a.run[Run.WIRE_HEIGHT], a.run[Run.CONTACT_STIFFNESS], a.run[Run.SAMPLE_SPACING]
+        e, xi, le = locate(a, s)
         n = hermite(xi, le)
         b = 2 * e
         # statements in the order of the numpy twin and of earlier kernels (the order fixes
         # the rounding under fast math, docs/scheme.md)
         yc = wire_dot(a.qc, g, b, n)
-        r, slope = interp(a.rough, g, s)
+        r, slope = interp(a.rough, g, s, spacing)
         delta = ys - (wire0 + yc + r)
         f = kj * delta
-        if ti.static(cj > 0):
-            f += cj * (vs - wire_velocity(a, g, b, xi, n, speed, slope, moving))
+        if ti.static(damped):
+            f += a.run[Run.CONTACT_DAMPING] * (vs - wire_velocity(a, g, b, xi, le, n, speed, slope, moving))
         force = ti.select(delta > 0, ti.max(f, 0.0), 0.0)     # unilateral: per lane, no branch
-        m, _slope = interp(a.mu, g, s)
+        m, _slope = interp(a.mu, g, s, spacing)
         wire = wire0 + yc + r
         fric = lane(0.0)
         if moving:
@@ -121,7 +155,6 @@ def make_contact(c: dict, kt, ops):
     @ti.func
     def contact(a: ti.template(), g, t, q, v):
         speed = a.des[g, cols.speed]
-        le = a.run[Run.ELEMENT_LENGTH]
         moving = t >= a.run[Run.T_RUN]
         travel = speed * ti.max(t - a.run[Run.T_RUN], 0.0)
         force, fric = ti.Matrix.zero(real, k, W), ti.Matrix.zero(real, k, W)
@@ -130,8 +163,7 @@ def make_contact(c: dict, kt, ops):
         nm = ti.Matrix.zero(real, 4 * k, W)
         for i in ti.static(range(k)):
             s = a.run[Run.S0] + travel + offset(i, a.des, g)
-            f_i, fr_i, e_i, n, m_i, wire_i = one_contact(a, g, s, q[coords[i], :], v[coords[i], :], speed, moving,
-                                                         le)
+            f_i, fr_i, e_i, n, m_i, wire_i = one_contact(a, g, s, q[coords[i], :], v[coords[i], :], speed, moving)
             force[i, :] = f_i
             fric[i, :] = fr_i
             el[i, :] = e_i

@@ -107,7 +107,7 @@ def make_kernels(c: dict, lanes: int = 1, block_dim: int = 1) -> KernelSet:
     ops = make_lane_ops(kt)
     W = kt.W
     contact, panto_acc = make_contact(c, kt, ops), make_pantograph(c, kt)
-    beam_stages = make_beam_stages(c, kt, ops)
+    beam_stages = make_beam_stages(kt, ops)
     loads = make_state_loads(kt)
     run_group = make_run_group(c, kt, ops, (contact, panto_acc, beam_stages), loads)
     advance_arrays, launch_struct = argpack_type("advance", kt), launch_type(kt)

@@ -23,6 +23,8 @@ def make_lane_ops(kt):
     """Helpers for lane width ``kt.W`` (``typedefs.kernel_types``), as ``ti.func``s:
 
     ``gather(tab, g, col)``: lane l = ``tab[g W + l, col[l]]`` (a per-slot table, e.g. μ(s));
+    ``gather_line(tab, idx)``: lane l = ``tab[idx[l]]`` (a table the ensemble shares, e.g. the
+    node positions; its dtype: real or i32);
     ``gather_dof(x, g, dof)``: lane l = ``x[g, dof[l]][l]`` (a beam array at per-lane dofs);
     ``scatter_dof(x, g, dof, val)``: ``x[g, dof[l]][l] += val[l]``;
     ``keep(alive, new, old)`` and ``keep_state`` (row-wise, for (n_p, W) pantograph states): ``new``
@@ -36,6 +38,13 @@ def make_lane_ops(kt):
         out = lane(0.0)
         for l in ti.static(range(W)):
             out[l] = tab[g * W + l, col[l]]
+        return out
+
+    @ti.func
+    def gather_line(tab: ti.template(), idx):
+        out = ti.Vector([tab[0]] * W)
+        for l in ti.static(range(W)):
+            out[l] = tab[idx[l]]
         return out
 
     @ti.func
@@ -72,5 +81,5 @@ def make_lane_ops(kt):
             hit |= mask[l]
         return hit
 
-    return SimpleNamespace(gather=gather, gather_dof=gather_dof, scatter_dof=scatter_dof, keep=keep,
+    return SimpleNamespace(gather=gather, gather_line=gather_line, gather_dof=gather_dof, scatter_dof=scatter_dof, keep=keep,
                            keep_state=keep_state, any_lane=any_lane)

@@ -3,14 +3,15 @@
 The one home of: the per-instance design matrix (its columns come from the pantograph's
 design record, ``model/pantograph.DesignColumns``), the slots of the run-protocol vector
 (then the pantograph's body constants, ``Pantograph.body_slots``), the columns of an output
-row (one recorded sample of one instance), and which instance runs in which lane of which
-lane group (:class:`LaneSlots`). Plain Python ints and numpy, so the kernels take the
-columns as compile-time constants; no Taichi import here.
+row (one recorded sample of one instance), the contact search's cell table, and which
+instance runs in which lane of which lane group (:class:`LaneSlots`). Plain Python ints and
+numpy, so the kernels take the columns as compile-time constants; no Taichi import here.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from ...model.beam import locate_nodes
 from ..common import CHANNELS
 
 
@@ -21,13 +22,17 @@ def design_matrix(model) -> np.ndarray:
 
 
 class Run:
-    """Slots of the run vector (shared by the ensemble): the run protocol in the first
-    ``WIDTH`` slots, then the pantograph's body constants (:func:`body_slots`) — runtime
-    values, not compile-time constants, so another pantograph (masses, kr, drive, lumped
-    chain) reuses a compiled kernel."""
+    """Slots of the run vector (shared by the ensemble): the run protocol and the line's
+    constants in the first ``WIDTH`` slots, then the pantograph's body constants
+    (:func:`body_slots`) — runtime values, not compile-time constants, so another line
+    (length, spans, elements per span, supports, joints, wire height, Rayleigh factors),
+    contact stiffness or pantograph (masses, kr, drive, lumped chain) reuses a compiled
+    kernel. The mesh itself (node count, element lengths, support and joint masses) lives in
+    the kernel arrays (``arrays.py``)."""
 
-    S0, T_RUN, RAISE_TIME, RAISING, ELEMENT_LENGTH = range(5)
-    WIDTH = 5
+    (S0, T_RUN, RAISE_TIME, RAISING, ELEMENT_LENGTH, UNIFORM_MESH, CELL_LENGTH, WIRE_HEIGHT, CONTACT_STIFFNESS,
+     CONTACT_DAMPING, RAYLEIGH_ALPHA, RAYLEIGH_BETA, SAMPLE_SPACING) = range(13)
+    WIDTH = 13
 
 
 def body_slots(pantograph):
@@ -36,15 +41,34 @@ def body_slots(pantograph):
     return pantograph.body_slots(Run.WIDTH)
 
 
+def element_cells(line) -> tuple:
+    """The index table of the contact search on a mesh of unequal elements
+    (``contact.make_locate``): the cell length h [m] (the shortest element, so a cell meets
+    at most two elements) and, for each cell [c h, (c + 1) h) of the line, the element that
+    holds its start c h (i32, (n_cells,))."""
+    h = float(np.min(line.element_lengths))
+    n_cells = int(np.floor(line.length / h)) + 1
+    return h, locate_nodes(np.arange(n_cells) * h, line.node_x)[0].astype(np.int32)
+
+
 def run_vector(model) -> np.ndarray:
-    """[s0 [m], t_run [s], raise_time [s], 1 if the run starts with the raise else 0,
-    element length [m]] in the slots of :class:`Run`, then the pantograph's body constants
-    in those of :func:`body_slots`."""
-    tl = model.timeline
+    """The slots of :class:`Run`: s0 [m], t_run [s], raise_time [s], 1 if the run starts with
+    the raise else 0, the element length L_e [m] (uniform mesh; else the longest), 1 for a
+    uniform mesh else 0, the search-cell length [m] (:func:`element_cells`), the wire height
+    [m], the contact stiffness K_j [N/m] and damping c_j [N s/m], Rayleigh α [1/s] and β [s],
+    the spacing of the μ and roughness samples [m]; then the pantograph's body constants in
+    the slots of :func:`body_slots`."""
+    tl, line, contact = model.timeline, model.line, model.params.contact
     out = np.zeros(body_slots(model.pantograph).width)
     out[Run.S0], out[Run.T_RUN], out[Run.RAISE_TIME] = model.s0, tl.t_run, tl.raise_time
     out[Run.RAISING] = 1.0 if tl.start == "raise" else 0.0
-    out[Run.ELEMENT_LENGTH] = model.line.element_length
+    out[Run.ELEMENT_LENGTH] = line.element_length
+    out[Run.UNIFORM_MESH] = 1.0 if line.uniform else 0.0
+    out[Run.CELL_LENGTH] = element_cells(line)[0]
+    out[Run.WIRE_HEIGHT] = line.params.wire_height
+    out[Run.CONTACT_STIFFNESS], out[Run.CONTACT_DAMPING] = contact.stiffness, contact.damping
+    out[Run.RAYLEIGH_ALPHA], out[Run.RAYLEIGH_BETA] = line.params.rayleigh_alpha, line.params.rayleigh_beta
+    out[Run.SAMPLE_SPACING] = model.mu_spacing
     out[Run.WIDTH:] = model.pantograph.body_constants(model.body)
     return out
 

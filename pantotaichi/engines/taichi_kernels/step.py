@@ -6,7 +6,7 @@ each lane for its own instance (``lanes.py``)."""
 import taichi as ti
 
 from .. import divergence
-from .layout import OutputRow
+from .layout import OutputRow, Run
 
 
 def make_imex_step(kt, contact, panto_acc, beam_stages):
@@ -76,7 +76,7 @@ def make_record(c: dict, kt, contact):
     stage-2 wire heights, μ, positions of ``imex_step``); ``record_snapshot(a, launch, g,
     writes, sample)``: the beam snapshot when ``launch.snapshot`` and ``sample`` is a multiple
     of ``launch.snap_every``."""
-    row_of, kj, cj = OutputRow(kt.k), c["kj"], c["cj"]
+    row_of, damped = OutputRow(kt.k), c["contact_damped"]
     k, real, W, coords, pitch = kt.k, kt.real, kt.W, kt.contact_coords, kt.pitch
     has_pitch = pitch is not None
 
@@ -86,9 +86,10 @@ def make_record(c: dict, kt, contact):
         # law needs the full contact call)
         wire2, mu2, s2 = strips
         F, muv, sv = ti.Matrix.zero(real, k, W), mu2, s2
-        if ti.static(cj > 0):
+        if ti.static(damped):
             F, _fr, _el, _nm, muv, sv, _wire = contact(a, g, t, q, v)
         else:
+            kj = a.run[Run.CONTACT_STIFFNESS]
             for i in ti.static(range(k)):
                 F[i, :] = ti.max(kj * (q[coords[i], :] - wire2[i, :]), 0.0)
         return F, muv, sv
