@@ -1,15 +1,19 @@
 """The kernel-array bundle is declared once (``taichi_kernels/arrays.py``) and the compile key
 is a function of (constants, lane width, arch) only (``taichi_engine``), in a bounded cache.
 
-No kernel is compiled here: building the kernel objects and the argpacks costs no LLVM work.
+No kernel is compiled here but in :func:`test_one_kernel_serves_every_line` (one scalar kernel:
+building the kernel objects and the argpacks costs no LLVM work).
 """
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from pantotaichi.config import EngineConfig
-from pantotaichi.engines import taichi_engine as te
+from pantotaichi.engines import simulate, taichi_engine as te
 from pantotaichi.engines.taichi_kernels import arrays
 from pantotaichi.model import InstanceSpec, Timeline, build_model
+from pantotaichi.params import Parameters
 
 
 @pytest.fixture(scope="module")
@@ -84,3 +88,33 @@ def test_compile_key_is_constants_lanes_arch(model):
     assert te._compiled.cache_info().maxsize == te.KERNEL_CACHE_SIZE
     assert cpu.block_dim == 1 and te.block_dim_of("cuda") == 64
     assert te._stride(cpu, 1) == te.CPU_SPREAD and te._stride(te.Backend("gpu", "f64", "cuda", 1), 1) == 1
+
+
+def test_one_kernel_serves_every_line(unequal_spans):
+    """Lines of another span, length, number of elements per span, supports and joints
+    (uniform, and unequal spans), wire height and Rayleigh factors, another contact stiffness
+    and sample spacing (issue 16, item 2) have one compile key; running them one after the
+    other compiles once: the kernel-set cache misses once and Taichi instantiates the
+    ``advance`` kernel once (a Taichi-side recompilation would add an instance)."""
+    p = Parameters()
+    other = replace(p, line=replace(p.line, span=6.5, wire_height=1.5, rayleigh_alpha=0.02, rayleigh_beta=2e-4,
+                                    joint_spacing=7.0),
+                    contact=replace(p.contact, stiffness=9e4), friction=replace(p.friction, sample_spacing=0.2))
+    specs = [InstanceSpec(speed=30.0), InstanceSpec(speed=20.0)]
+    timeline = Timeline(t_end=3.3, window_start=3.1)
+    models = [build_model(specs, elements_per_span=2, timeline=timeline),
+              build_model(specs, other, elements_per_span=3, timeline=Timeline(t_end=3.6, window_start=3.1)),
+              unequal_spans(specs, timeline=timeline, elements_per_span=3)]
+    assert len({m.line.n_dof for m in models}) == 3 and len({m.line.n_supports for m in models}) > 1
+    cfg = EngineConfig(dt=2e-4, layout="scalar")
+    keys = {te._frozen(sorted(te._constants(m, cfg).items())) for m in models}
+    assert len(keys) == 1
+    cpu = te.init_backend("cpu", "f64")
+    te._compiled.cache_clear()
+    for m in models:
+        res = simulate(m, "taichi", cfg)
+        assert all(r.status == "ok" for r in res)
+        print(f"measured: n_dof {m.line.n_dof}, compile_s {res[0].meta['compile_s']:.3f}")
+    assert te._compiled.cache_info().misses == 1 and te._compiled.cache_info().hits >= 2
+    kern = te._kernels(te._constants(models[0], cfg), 1, cpu)
+    assert len(kern.advance._primal.compiled_kernels) == 1

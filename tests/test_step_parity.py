@@ -86,6 +86,33 @@ def test_lanes_step_equals_scalar_step(variant, start, t):
         assert np.array_equal(a, b), name
 
 
+@pytest.mark.parametrize("variant,start,t", [("multibody", "static", 3.123), ("lumped", "raise", 0.4)])
+def test_taichi_step_equals_numpy_step_on_unequal_spans(unequal_spans, variant, start, t):
+    """On a line of unequal spans (elements of 1.6–2.6 m, each contact located in its own
+    element and interpolated with that element's length): 10 Taichi steps equal 10 numpy
+    steps to round-off, and the lanes layout (W = 2, five instances) takes the scalar
+    layout's steps bitwise."""
+    specs = [InstanceSpec(speed=V120 * (1.0 - 0.1 * i), scenario=("baseline", "adverse")[i % 2]) for i in range(5)]
+    model = unequal_spans(specs, variant, Timeline(t_end=3.5, window_start=3.1, start=start), elements_per_span=4)
+    assert not model.line.uniform and np.ptp(model.line.element_lengths) > 0.5
+    qp, vp, qc, vc = _perturbed_state(model)
+    # the strips pressed 2 mm into the wire where they stand at t (the static state is s0's)
+    delta = dynamics.contacts(model, State(qp, vp, qc, vc), t).delta
+    qp[:, model.pantograph.contact_index] += np.maximum(-delta, 0.0) + 2e-3
+    state = State(qp, vp, qc, vc)
+    c = dynamics.contacts(model, state, t)
+    assert np.all(c.F > 0)
+    assert len(np.unique(c.e)) > 1 or t < model.timeline.t_run     # running: contacts on several elements
+    ref, _ = _numpy_steps(model, state, t, 10)
+    new, diverged, _failed_step = advance_states(model, state, t, 10, EngineConfig(dt=DT, layout="scalar"))
+    assert not diverged.any()
+    for name, a, b in zip(("q_p", "v_p", "q_c", "v_c"), new, ref):
+        np.testing.assert_allclose(a, b, rtol=RTOL, atol=RTOL * np.max(np.abs(b)), err_msg=name)
+    lanes = advance_states(model, state, t, 10, EngineConfig(dt=DT, layout="lanes", lanes=2)).state
+    for name, a, b in zip(("q_p", "v_p", "q_c", "v_c"), lanes, new):
+        assert np.array_equal(a, b), name
+
+
 def test_divergence_bounds():
     """The criterion's bounds, each on its own, and NaN; a physical state passes."""
     model = _model("multibody", n=1)

@@ -47,6 +47,49 @@ def test_parity_with_numpy_rhs(variant):
     np.testing.assert_allclose(acc_t, acc, rtol=1e-9, atol=1e-7 * np.max(np.abs(acc)))
 
 
+def test_parity_with_numpy_rhs_on_unequal_spans(unequal_spans):
+    """The same parity on a line of unequal spans, at contact positions spread over elements
+    of every length (the element search and each element's own length, SPEC §2.3), the
+    convective term on (damped contact law, c_j > 0 makes ẏ_c enter the force)."""
+    from dataclasses import replace
+    specs = [InstanceSpec(speed=V120 * f, scenario=s) for f in (1.0, 0.7, 0.4) for s in ("baseline", "adverse")]
+    model = unequal_spans(specs, timeline=SHORT, elements_per_span=4)
+    model = replace(model, params=replace(model.params, contact=replace(model.params.contact, damping=50.0)))
+    rng = np.random.default_rng(2)
+    lengths = set()
+    for t in model.timeline.t_run + np.array([0.123, 0.31, 0.45]):
+        qp = model.q_static + 1e-3 * rng.standard_normal(model.q_static.shape)
+        vp = 0.05 * rng.standard_normal(qp.shape)
+        qc = model.qc_static + 1e-3 * rng.standard_normal(model.qc_static.shape)
+        vc = 0.05 * rng.standard_normal(qc.shape)
+        # the strips pressed 2 mm into the wire where they stand now (the static state is s0's)
+        delta = dynamics.contacts(model, State(qp, vp, qc, vc), t).delta
+        qp[:, model.pantograph.contact_index] += np.maximum(-delta, 0.0) + 2e-3
+        state = State(qp, vp, qc, vc)
+        c = dynamics.contacts(model, state, t)
+        assert np.all(c.F > 0)
+        lengths |= set(model.line.element_lengths[c.e].ravel().tolist())
+        acc_t, f_t, load_t = evaluate_states(model, t, state, EngineConfig(layout="scalar"))
+        np.testing.assert_allclose(f_t, c.F, rtol=1e-11, atol=1e-9)
+        np.testing.assert_allclose(load_t, dynamics.beam_contact_load(model, c), rtol=1e-11, atol=1e-9)
+        acc = dynamics.pantograph_accelerations(model, state, c, t)
+        np.testing.assert_allclose(acc_t, acc, rtol=1e-9, atol=1e-7 * np.max(np.abs(acc)))
+    assert len(np.unique(np.round(list(lengths), 9))) >= 3     # contacts on spans of three lengths
+
+
+def test_agreement_with_reference_on_unequal_spans(unequal_spans):
+    """0.4 s of running at 120 km/h on unequal spans: the Taichi engine against the scipy
+    reference path as on the uniform line (indices within 1 %, min within 1 N)."""
+    model = unequal_spans([InstanceSpec(speed=V120), InstanceSpec(speed=V120, scenario="adverse")], timeline=SHORT)
+    ref = simulate(model, "reference", ReferenceConfig())
+    eng = simulate(model, "taichi", EngineConfig(dt=1e-4, layout="scalar"))
+    for r, e in zip(ref, eng):
+        assert r.status == e.status == "ok"
+        for k in ("eta_phi", "eta_sigma", "eta_U", "mean", "max"):
+            assert e.indices[k] == pytest.approx(r.indices[k], rel=0.01), k
+        assert abs(e.indices["min"] - r.indices["min"]) < 1.0
+
+
 def test_kernel_layouts():
     """Design columns are the speed, then the model's design fields in order, and the design
     matrix holds each field's values in its column; an output row holds every channel's
