@@ -123,7 +123,8 @@ def test_unequal_spans_are_nodally_exact():
     for load in (lambda m: -1000.0 * m.point_vectors([5.5])[0], lambda m: m.gravity_load):
         qc, qf = static_solve(coarse, load(coarse)), static_solve(fine, load(fine))
         scale = np.max(np.abs(qf[0::2]))
-        print(f"measured: unequal spans, coarse vs fine nodal deflection {np.max(np.abs(qc[0::2] - qf[2 * shared])) / scale:.1e}")
+        err = np.max(np.abs(qc[0::2] - qf[2 * shared])) / scale
+        print(f"measured: unequal spans, coarse vs fine nodal deflection {err:.1e}")
         np.testing.assert_allclose(qc[0::2], qf[2 * shared], rtol=0, atol=1e-8 * scale)
         np.testing.assert_allclose(qc[1::2], qf[2 * shared + 1], rtol=0, atol=1e-8 * np.max(np.abs(qf[1::2])))
     assert np.sum(coarse.gravity_load[0::2]) == pytest.approx(-RHO_A * G * SPAN, rel=1e-12)

@@ -160,9 +160,9 @@ def nice_dt(limit: float) -> float:
 def instance_key(model, instance: int) -> tuple:
     """What the linearisation of ``instance`` depends on, as a hashable key: the parameter
     hash (``params.files.params_hash``), the variant, the timeline, the line (spans, elements
-    per span; the node positions of unequal spans) and a digest of the instance's own arrays (speed, contact offsets, design
-    values, support factor and heights, friction and irregularity samples, q_c0 and the
-    static state). Two instances with the same key have the same step map."""
+    per span; the node positions of unequal spans) and a digest of the instance's own arrays
+    (speed, contact offsets, design values, support factor and heights, friction and
+    irregularity samples, q_c0 and the static state). Two instances with the same key have the same step map."""
     h = hashlib.sha256()
     arrays = [model.speed, model.offsets, model.support_factor, model.support_heights, model.mu,
               model.roughness, model.qc0, model.q_static, model.qc_static]

@@ -13,7 +13,10 @@ and serves every W; ``tests/test_lanes.py`` checks that W lanes give the scalar 
 bitwise.
 
 Pieces (each a factory of ``ti.func``s taking the compile-time constants ``c`` from
-``taichi_engine._constants``; Python ints and floats become compile-time constants):
+``taichi_engine._constants``: what shapes the code — precision, W, the pantograph's variant and
+joint geometry, whether the contact law is damped; Python ints and floats become compile-time
+constants. The line, the contact stiffness and the pantograph's masses are runtime values:
+the run vector ``layout.Run`` and the mesh arrays, so one compiled kernel serves every line):
 
 - :mod:`.layout` — the design matrix, slots of the run vector, columns of an output row,
   the instances' lane slots (no Taichi import);

@@ -81,5 +81,5 @@ def make_lane_ops(kt):
             hit |= mask[l]
         return hit
 
-    return SimpleNamespace(gather=gather, gather_line=gather_line, gather_dof=gather_dof, scatter_dof=scatter_dof, keep=keep,
-                           keep_state=keep_state, any_lane=any_lane)
+    return SimpleNamespace(gather=gather, gather_line=gather_line, gather_dof=gather_dof, scatter_dof=scatter_dof,
+                           keep=keep, keep_state=keep_state, any_lane=any_lane)
