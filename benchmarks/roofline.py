@@ -66,43 +66,44 @@ def _full(model, lanes: int, repeat: int = 3) -> float:
     return best / (model.n_instances * steps)
 
 
-def _pieces(model, lanes: int, steps: int, repeat: int = 3) -> dict:
-    """CPU seconds per instance-step of the beam part and of the banded solves alone."""
+def _solve_far_first():
+    """The banded substitution of ``beam.band_solve`` with the sum taken farthest dof first
+    (x_{j−3}, x_{j−2}, then x_{j−1}): other rounding, a shorter dependency chain."""
     import taichi as ti
 
-    from pantotaichi.engines import taichi_engine as te
-    from pantotaichi.engines.taichi_kernels import beam
-    from pantotaichi.engines.taichi_kernels.arrays import ArraySources, allocate, argpack_type
-    from pantotaichi.engines.taichi_kernels.lanes import make_lane_ops
-    from pantotaichi.engines.taichi_kernels.typedefs import kernel_types
-
-    cfg = EngineConfig(dt=1e-4)
-    backend = te.init_backend("cpu", "f64")
-    kt = kernel_types(te._constants(model, cfg), lanes)
-    ops = make_lane_ops(kt)
-    implicit_stage, load_change, finish, _scatter = beam.make_beam_stages(kt, ops)
-    slots = te._slots(model, lanes)
-    state = (model.q_start, np.zeros_like(model.q_start), model.qc_start, np.zeros_like(model.qc_start))
-    pack_t = argpack_type("advance", kt)
-    pack = pack_t(**allocate("advance", ArraySources(model, state, slots, 1e-4), kt.real))
-    k, W, real = kt.k, kt.W, kt.real
+    from pantotaichi.engines.taichi_kernels.beam import BANDWIDTH
 
     @ti.func
-    def solve_far_first(fac: ti.template(), grp, x: ti.template(), g):
+    def solve(fac: ti.template(), grp, x: ti.template(), g):
         nd = x.shape[1]
         for j in range(nd):
             sm = x[g, j]
-            for kk in ti.static(range(beam.BANDWIDTH, 0, -1)):
+            for kk in ti.static(range(BANDWIDTH, 0, -1)):
                 if j - kk >= 0:
                     sm -= fac[grp, kk, j - kk] * x[g, j - kk]
             x[g, j] = sm * fac[grp, 0, j]
         for jj in range(nd):
             j = nd - 1 - jj
             sm = x[g, j]
-            for kk in ti.static(range(beam.BANDWIDTH, 0, -1)):
+            for kk in ti.static(range(BANDWIDTH, 0, -1)):
                 if j + kk < nd:
                     sm -= fac[grp, kk, j] * x[g, j + kk]
             x[g, j] = sm * fac[grp, 0, j]
+
+    return solve
+
+
+def _piece_kernels(kt, pack_t):
+    """``beam_only(a, n, dt)``: n steps of the beam's part alone (no contact loads);
+    ``solves(a, n, far_first)``: n pairs of banded substitutions (S, then M)."""
+    import taichi as ti
+
+    from pantotaichi.engines.taichi_kernels import beam
+    from pantotaichi.engines.taichi_kernels.lanes import make_lane_ops
+
+    implicit_stage, load_change, finish, _scatter = beam.make_beam_stages(kt, make_lane_ops(kt))
+    solve_far_first = _solve_far_first()
+    k, W, real = kt.k, kt.W, kt.real
 
     @ti.kernel
     def beam_only(a: pack_t, n: ti.i32, dt: real):
@@ -129,6 +130,25 @@ def _pieces(model, lanes: int, steps: int, repeat: int = 3) -> dict:
                     beam.band_solve(a.sfac, a.group[g], a.x, g)
                     beam.band_solve(a.mfac, 0, a.x, g)
 
+    return beam_only, solves
+
+
+def _pieces(model, lanes: int, steps: int, repeat: int = 3) -> dict:
+    """CPU seconds per instance-step of the beam part and of the banded solves alone."""
+    import taichi as ti
+
+    from pantotaichi.engines import taichi_engine as te
+    from pantotaichi.engines.taichi_kernels.arrays import ArraySources, allocate, argpack_type
+    from pantotaichi.engines.taichi_kernels.typedefs import kernel_types
+
+    backend = te.init_backend("cpu", "f64")
+    kt = kernel_types(te._constants(model, EngineConfig(dt=1e-4)), lanes)
+    slots = te._slots(model, lanes)
+    state = (model.q_start, np.zeros_like(model.q_start), model.qc_start, np.zeros_like(model.qc_start))
+    pack_t = argpack_type("advance", kt)
+    pack = pack_t(**allocate("advance", ArraySources(model, state, slots, 1e-4), kt.real))
+    beam_only, solves = _piece_kernels(kt, pack_t)
+
     def timed(fn, *args) -> float:
         fn(pack, 1, *args)          # compiles
         ti.sync()
@@ -140,13 +160,8 @@ def _pieces(model, lanes: int, steps: int, repeat: int = 3) -> dict:
             best = min(best, time.process_time() - c0)
         return best / (len(slots.slots) * steps)
 
-    c0 = time.process_time()
-    out = {"beam": timed(beam_only, 1e-4)}
-    out["compile_and_beam_cpu_s"] = time.process_time() - c0
-    out["solves"] = timed(solves, 0)
-    out["solves_far_first"] = timed(solves, 1)
-    out["threads"] = backend.threads
-    return out
+    out = {"beam": timed(beam_only, 1e-4), "solves": timed(solves, 0), "solves_far_first": timed(solves, 1)}
+    return dict(out, threads=backend.threads)
 
 
 def stream_bandwidth(mb: int = 256, repeat: int = 5) -> float:
@@ -177,7 +192,7 @@ def main() -> None:
            "beam_flops_per_instance_step": BEAM_PER_DOF * n_dof + BEAM_PER_CONTACT * model.n_contacts,
            "solve_flops_per_instance_step": 2 * 14 * n_dof,
            "bytes_per_instance_step": bytes_per_instance_step(n_dof, args.lanes)}
-    rec.update({f"{k}_cpu_s_per_instance_step" if isinstance(v, float) and k != "compile_and_beam_cpu_s" else k: v
+    rec.update({f"{k}_cpu_s_per_instance_step" if k != "threads" else k: v
                 for k, v in _pieces(model, args.lanes, args.steps).items()})
     if not args.no_peak:
         rec["peak_gflops"] = measured_peak()["gflops"]

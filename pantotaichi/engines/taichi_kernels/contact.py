@@ -109,11 +109,12 @@ def make_one_contact(c: dict, kt, ops):
     interp, wire_dot, locate = make_interp(ops), make_wire_dot(ops), make_locate(kt, ops)
 
     @ti.func
-    def wire_velocity(a: ti.template(), g, b, xi, le, n, speed, slope, moving):
-        """ẏ of the wire under the moving contact: Nᵀ v_c, plus V d(Nᵀq_c)/ds + V r'(s) while running."""
+    def wire_velocity(a: ti.template(), g, b, n, dn, rate, v_slope, moving):
+        """ẏ of the wire under the moving contact: Nᵀ v_c, plus V d(Nᵀq_c)/ds + V r'(s) while
+        running (``dn`` = dN/dξ, ``rate`` = V / L_e, ``v_slope`` = V r'(s))."""
         ycd = wire_dot(a.vc, g, b, n)
         if moving:
-            ycd += speed / le * wire_dot(a.qc, g, b, hermite_slope(xi, le)) + speed * slope
+            ycd += rate * wire_dot(a.qc, g, b, dn) + v_slope
         return ycd
 
     @ti.func
@@ -129,7 +130,8 @@ def make_one_contact(c: dict, kt, ops):
         delta = ys - (wire0 + yc + r)
         f = kj * delta
         if ti.static(damped):
-            f += a.run[Run.CONTACT_DAMPING] * (vs - wire_velocity(a, g, b, xi, le, n, speed, slope, moving))
+            ycd = wire_velocity(a, g, b, n, hermite_slope(xi, le), speed / le, speed * slope, moving)
+            f += a.run[Run.CONTACT_DAMPING] * (vs - ycd)
         force = ti.select(delta > 0, ti.max(f, 0.0), 0.0)     # unilateral: per lane, no branch
         m, _slope = interp(a.mu, g, s, spacing)
         wire = wire0 + yc + r
