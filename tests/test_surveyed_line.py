@@ -122,8 +122,10 @@ def test_unequal_spans_mesh(tmp_path):
     # N(ξ) is a partition of unity at any point (the y shape functions sum to 1)
     pts = np.linspace(0.1, nx[-1] - 0.1, 37)
     assert np.allclose(mesh.point_vectors(pts) @ trans, 1.0, rtol=0, atol=1e-12)
-    with pytest.raises(ValueError, match="needs elements of equal length"):
-        simulate(m, "numpy", CONFIG)
+    # the engines locate a contact by its own element (issue 19, kernel side): a stretch of
+    # unequal spans runs, its contact never lost on this smooth survey
+    (res,) = simulate(m, "numpy", CONFIG)
+    assert res.status == "ok" and np.all(np.isfinite(res.strip_force)) and res.indices["min"] > 0
 
 
 def test_profile_equal_to_the_synthetic_samples_reproduces_the_synthetic_run(tmp_path):

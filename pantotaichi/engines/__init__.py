@@ -36,7 +36,6 @@ def simulate(model, engine: str = "taichi", config=None, *, extended: bool = Fal
     if engine not in ENGINES:
         from ..inputs import check_name
         check_name(engine, ENGINES, "engine")
-    check_mesh(model, engine)
     if engine == "reference":
         from .common import chunk_from_results
         from .reference import simulate_reference
@@ -65,13 +64,3 @@ def simulate(model, engine: str = "taichi", config=None, *, extended: bool = Fal
         return simulate_numpy(model, config, extended=extended, progress=progress, on_chunk=on_chunk, plan=plan)
     from .taichi_engine import simulate_taichi
     return simulate_taichi(model, config, extended=extended, progress=progress, on_chunk=on_chunk, plan=plan)
-
-
-def check_mesh(model, engine: str) -> None:
-    """Refuse a mesh whose elements differ in length (a survey of unequal spans, issue 19):
-    the engines on this branch locate a contact with one element length. Lifted when the
-    kernels and the numpy twin read ``model.line.node_x`` (issue 19, the kernel side)."""
-    if not model.line.uniform:
-        le = model.line.element_lengths
-        raise ValueError(f"the {engine} engine needs elements of equal length; this line's are "
-                         f"{le.min():.4g}–{le.max():.4g} m (a survey of unequal spans): not supported yet")
