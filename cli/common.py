@@ -17,6 +17,28 @@ PARAMS = typer.Option(None, "--params", metavar="FILE|PRESET",
                            "...; `pantotaichi params` lists them) \\[default: line-test]")
 
 
+YES = typer.Option(False, "--yes", help="run even when the estimated cost is above one CPU-hour "
+                                         "(pantotaichi/cost.py)")
+
+
+def check_options(ctx, skip=(), **values) -> None:
+    """Refuse an option the command was given but would not use (``pantotaichi.needs``: one
+    table for every command). ``values`` override the command's own (e.g. merged settings);
+    ``skip``: options the library checks itself (a sweep's run settings)."""
+    from enum import Enum
+    from pantotaichi.needs import check_needs
+    given = [name for name in ctx.params if name not in skip
+             and ctx.get_parameter_source(name).name in ("COMMANDLINE", "ENVIRONMENT", "PROMPT")]
+    effective = {k: v.value if isinstance(v, Enum) else v for k, v in ctx.params.items()}
+    check_needs(given, effective | values)
+
+
+def param_inputs(spec) -> list:
+    """(label, path) of ``--params`` when it names a file: no output may replace it."""
+    from pathlib import Path
+    return [("--params", Path(spec))] if spec is not None and Path(str(spec)).is_file() else []
+
+
 def load_params(spec):
     """The :class:`~pantotaichi.params.EffectiveParams` of ``--params`` (None: the default preset)."""
     from pantotaichi.params import load

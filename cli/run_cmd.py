@@ -15,7 +15,8 @@ from pantotaichi.config import BACKENDS, PRECISIONS
 from pantotaichi.indices import PRIMARY_KEYS
 from pantotaichi.params import KMH
 
-from .common import PARAMS, err_console, guarded, interrupt_exit_code, load_params, print_json
+from .common import (PARAMS, YES, check_options, err_console, guarded, interrupt_exit_code, load_params,
+                     param_inputs, print_json)
 
 
 class Viewer(str, Enum):
@@ -95,6 +96,7 @@ def _with_progress(func):
 
 @guarded
 def run(
+    ctx: typer.Context,
     *,
     speed: List[float] = typer.Option([120.0], help="running speed \\[km/h]; repeat for several instances"),
     scenario: str = typer.Option("baseline", help="baseline | adverse (SPEC §3) | adverse components joined by +: "
@@ -125,32 +127,38 @@ def run(
     deflection_every: int = typer.Option(1, help="archive every n-th beam snapshot"),
     params_spec: Optional[str] = PARAMS,
     json_out: bool = typer.Option(False, "--json", help="print a JSON object"),
+    yes: bool = YES,
 ):
     """Simulate one instance (or the product of repeated --speed/--*-seed values)."""
     from pantotaichi.config import EngineConfig, parse_dt
+    from pantotaichi.cost import check_cost
     from pantotaichi.ensemble import EnsembleSetup, prepare
-    from pantotaichi.io.paths import check_writable
+    from pantotaichi.io.paths import DEFAULT_DIR, Output, check_outputs
     from pantotaichi.io.rerun_io import RerunLogger, parse_instances
     from pantotaichi.model import Timeline, build_model
+    check_options(ctx)
+    mode = Viewer.save.value if rrd is not None and viewer == Viewer.none else viewer.value
+    default_rrd = DEFAULT_DIR / "<id>.rrd" if mode == Viewer.save.value and rrd is None else None
+    check_outputs([Output("--mcap", mcap), Output("--rrd", rrd), Output("--viewer save", default_rrd)],
+                  param_inputs(params_spec))   # every output before any work (and before any file is made)
     eff = load_params(params_spec)
     design = {k: v for k, v in dict(l0=l0, lk=lk, kb=kb, cb=cb, F0=F0).items() if v is not None}
     specs = build_specs(speed, scenario.strip().lower(), friction_seed, height_seed, design)
     timeline = Timeline(t_end=t_end, window_start=window_start, start=start.value)
     timeline.validate()
-    mode = Viewer.save.value if rrd is not None and viewer == Viewer.none else viewer.value
     keys = parse_instances(log_instances, len(specs))
     if deflection_every < 1:
         raise ValueError(f"--deflection-every must be ≥ 1, got {deflection_every}")
-    for path in (mcap, rrd):   # fail before any simulation (and before any file is created)
-        if path is not None:
-            check_writable(path)
     config = EngineConfig(dt=parse_dt(dt, "--dt"), tolerance=tolerance, snapshot_every=snapshot_every,
                           backend=backend, precision=precision)
     setup = EnsembleSetup(eff.params, variant.value, elements_per_span, timeline, engine.value, config)
+    check_cost(setup, len(specs), yes)    # dt auto: at its largest step, a lower bound
     model = build_model(specs, eff.params, variant.value, elements_per_span, timeline)
     run = prepare(setup, [model])   # dt auto chosen, the step plan built: once for the run
     choice = run.dt_choice
     if choice is not None:
+        check_cost(run.setup, len(specs), yes, note=f"--dt auto chose {choice.dt:g} s for --tolerance "
+                                                    f"{choice.tolerance:g}: ")
         err_console.print(f"dt auto: {choice.dt:g} s (estimated largest index error {100 * choice.estimated_error:.3g} %, "
                           f"{choice.worst_index}; tolerance {100 * choice.tolerance:g} %)", markup=False, highlight=False,
                           soft_wrap=True)

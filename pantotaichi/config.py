@@ -13,9 +13,9 @@ one-line ``ValueError`` before any model is built.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
 
-from .inputs import check_name
+from .inputs import check_field, check_name, setting
 from .params import Range
 
 ENGINES = ("taichi", "numpy", "reference")
@@ -45,29 +45,9 @@ SWEEP_CHUNK_SIZE = 256
 outputs often and to lose little to an interrupt (``pantotaichi.sweep.plan.SWEEP_ENGINE``)."""
 
 
-def setting(default, unit: str, meaning: str, valid: Range | None = None, *, choices=None, integer: bool = False):
-    """A settings field: default, unit, meaning and its valid range (or its choices)."""
-    return field(default=default, metadata={"unit": unit, "help": meaning, "range": valid,
-                                            "choices": choices, "integer": integer})
-
-
 def check_setting(f, value) -> None:
     """One-line ``ValueError`` unless ``value`` is valid for settings field ``f`` (its metadata)."""
-    meta = f.metadata
-    if meta.get("choices") is not None:
-        check_name(value, meta["choices"], f.name)
-        return
-    if meta.get("integer"):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not float(value).is_integer():
-            raise ValueError(f"{f.name} must be a whole number, got {value!r}")
-    elif isinstance(value, bool) or not isinstance(value, (int, float)):
-        if meta.get("range") is not None:
-            raise ValueError(f"{f.name} must be a number, got {value!r}")
-        return
-    valid = meta.get("range")
-    if valid is not None and not valid.contains(float(value)):
-        unit = f" {meta['unit']}" if meta.get("unit") not in (None, "", "-") else ""
-        raise ValueError(f"{f.name} must be in {valid.describe()}{unit}, got {value!r}")
+    check_field(f.name, value, f.metadata)
 
 
 @dataclass(frozen=True)
@@ -83,6 +63,8 @@ class ReferenceConfig:
 
 
 _POSITIVE = Range(0.0, None, lo_open=True)
+INT32_MAX = 2**31 - 1
+"""Largest count a setting takes: the Taichi kernels receive counts as 32-bit integers."""
 
 
 @dataclass(frozen=True)
@@ -103,12 +85,12 @@ class EngineConfig:
     lanes: int = setting(8, "", "instances per thread of the lanes layout (8: f64 and f32 on AVX2/AVX-512)",
                          Range(1, MAX_LANES), integer=True)
     chunk_size: int = setting(DEFAULT_CHUNK_SIZE, "", "most instances per simulate call of an ensemble "
-                              "(bounds memory)", Range(1, None), integer=True)
-    snapshot_every: int = setting(10, "", "beam snapshot every n output samples (0: none)", Range(0, None),
+                              "(bounds memory)", Range(1, INT32_MAX), integer=True)
+    snapshot_every: int = setting(10, "", "beam snapshot every n output samples (0: none)", Range(0, INT32_MAX),
                                   integer=True)
     keep_histories: bool = True  # False: a result keeps its indices only (memory per chunk)
-    steps_per_launch: int = setting(1000, "", "time steps per kernel launch (one progress tick)", Range(1, None),
-                                    integer=True)
+    steps_per_launch: int = setting(1000, "", "time steps per kernel launch (one progress tick)",
+                                    Range(1, INT32_MAX), integer=True)
     divergence_force: float = setting(1e5, "N", "|F| above this flags an instance as diverged "
                                       "(engines/divergence.py)", _POSITIVE)
     check_stability: bool = True  # refuse a dt above the stability limit before running

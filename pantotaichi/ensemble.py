@@ -26,20 +26,28 @@ from typing import Callable, Iterable, Iterator, Optional
 
 from . import engines
 from .config import EngineConfig
+from .inputs import check_fields, setting
 from .model import Timeline, build_model
 from .model.build import line_spans
-from .params import Parameters
+from .params import Parameters, Range
+
+
+MESH_RANGE = Range(1, 64)
+"""Valid beam elements per span (the paper's 4; Table 3's convergence check 8)."""
 
 
 @dataclass(frozen=True)
 class EnsembleSetup:
     """What every chunk of an ensemble shares: parameters, pantograph variant, mesh, protocol,
     engine and its settings (:class:`~pantotaichi.config.EngineConfig`, which holds the chunk
-    size). The engine and its settings are checked against each other when the setup is made."""
+    size). The engine and its settings are checked against each other, and the mesh, the protocol
+    and (a numeric) dt against their ranges and the output interval, when the setup is made."""
 
     params: Parameters = field(default_factory=Parameters)
     variant: str = "multibody"
-    elements_per_span: int = 4
+    elements_per_span: int = setting(4, "", "beam elements per span (64: 12.5 cm elements on an 8 m span, "
+                                     "finer than the 0.25 m spacing of the friction and irregularity fields)",
+                                     MESH_RANGE, integer=True)
     timeline: Timeline = field(default_factory=Timeline)
     engine: str = "taichi"
     config: EngineConfig = field(default_factory=EngineConfig)
@@ -50,6 +58,11 @@ class EnsembleSetup:
         if not isinstance(self.config, EngineConfig):
             raise TypeError(f"EnsembleSetup.config must be an EngineConfig, got {type(self.config).__name__}")
         self.config.check_engine(self.engine)
+        check_fields(self)
+        self.timeline.validate()
+        if self.engine != "reference" and not self.config.auto_dt:
+            from .engines.common import step_plan
+            step_plan(self.timeline, self.config.dt)    # dt divides the output interval: before any build
 
     @classmethod
     def for_model(cls, model, engine: str = "taichi", config: EngineConfig | None = None) -> "EnsembleSetup":

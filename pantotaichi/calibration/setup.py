@@ -4,9 +4,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..config import EngineConfig
+from ..ensemble import MESH_RANGE
+from ..inputs import check_fields, setting
 from ..model import VARIANTS
 from ..model.pantographs import pantograph
-from ..params import EffectiveParams
+from ..params import EffectiveParams, Range
 from .objective import OBJECTIVES
 from .targets import CalibrationTargets
 
@@ -34,21 +36,27 @@ class CalibrationSetup:
     targets: CalibrationTargets
     free: tuple
     start: EffectiveParams = field(default_factory=EffectiveParams)
-    n_seeds: int = 3
-    objective: str = "rms"
-    n_scan: int = 64
-    scan_seed: int = 2026
+    n_seeds: int = setting(3, "", "realisations per case that lists no seeds (--seeds)", Range(1, MAX_SEEDS),
+                           integer=True)
+    objective: str = setting("rms", "", "the objective J (--objective)", choices=OBJECTIVES)
+    n_scan: int = setting(64, "", "scrambled Sobol points of the scan (--n-scan)", Range(1, MAX_SCAN), integer=True)
+    scan_seed: int = setting(2026, "", "seed of the scrambled Sobol sequence (--scan-seed)", Range(0, 2**32 - 1),
+                             integer=True)
     refine: bool = True
-    refine_steps: int = 4
+    refine_steps: int = setting(4, "", "halving steps of the coordinate search (--refine-steps)", Range(0, 20),
+                                integer=True)
     refine_step: float | None = None
-    refine_passes: int = 3
+    refine_passes: int = setting(3, "", "most passes per step (--refine-passes)", Range(1, 100), integer=True)
     diagonals: bool = True
-    profile_points: int = 17
-    profile_tolerance: float = 0.01
+    profile_points: int = setting(17, "", "points of each line scan through the optimum, 0: none "
+                                  "(--profile-points)", Range(0, 1001), integer=True)
+    profile_tolerance: float = setting(0.01, "", "identified range: J within this of J* (--profile-tolerance)",
+                                       Range(0.0, 1.0, lo_open=True))
     engine: str = "taichi"
     config: EngineConfig | None = None
-    variant: str = "multibody"
-    elements_per_span: int = 4
+    variant: str = setting("multibody", "", "pantograph variant (--variant)", choices=VARIANTS)
+    elements_per_span: int = setting(4, "", "beam elements per span (--elements-per-span)", MESH_RANGE,
+                                     integer=True)
 
     @property
     def chunk_size(self) -> int:
@@ -67,20 +75,12 @@ class CalibrationSetup:
 
     def validate(self) -> None:
         """One-line ``ValueError`` for a bad setting, before anything runs."""
-        _check_choice("objective", self.objective, OBJECTIVES)
+        check_fields(self)
         self.engine_config().check_engine(self.engine)
-        _check_choice("variant", self.variant, VARIANTS)
-        _check_int("--seeds", self.n_seeds, 1, MAX_SEEDS)
-        _check_int("--n-scan", self.n_scan, 1, MAX_SCAN)
-        _check_int("--refine-steps", self.refine_steps, 0, 20)
-        _check_int("--refine-passes", self.refine_passes, 1, 100)
+        if self.profile_points in (1, 2):
+            raise ValueError(f"profile_points must be 0 (none) or at least 3, got {self.profile_points}")
         if self.refine_step is not None and not 0 < self.refine_step <= 0.5:
             raise ValueError(f"refine_step must be in (0, 0.5] (unit coordinates), got {self.refine_step!r}")
-        _check_int("--elements-per-span", self.elements_per_span, 1, 64)
-        if self.profile_points != 0:
-            _check_int("--profile-points", self.profile_points, 3, 1001)
-        if not (self.profile_tolerance > 0 and self.profile_tolerance < float("inf")):
-            raise ValueError(f"--profile-tolerance must be > 0, got {self.profile_tolerance:g}")
         if not self.free:
             raise ValueError("name at least one free parameter (--free NAME=LO:HI[:log])")
         for f in self.free:
@@ -94,13 +94,3 @@ class CalibrationSetup:
 def scan_spacing(n: int, d: int) -> float:
     """Typical distance between n scan points along one of d axes, in unit coordinates: n^(−1/d)."""
     return float(n) ** (-1.0 / d)
-
-
-def _check_choice(name: str, value, choices) -> None:
-    from ..inputs import check_name
-    check_name(value, choices, name)
-
-
-def _check_int(name: str, value, lo: int, hi: int) -> None:
-    if isinstance(value, bool) or int(value) != value or not lo <= value <= hi:
-        raise ValueError(f"{name} must be a whole number in [{lo}, {hi}], got {value!r}")

@@ -11,7 +11,6 @@ names none). Every problem is a one-line ``ValueError``/``OSError`` (docs/cli.md
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,7 +19,8 @@ import numpy as np
 from ..inputs import check_name, parse_number, read_toml
 from ..model import InstanceSpec, Timeline
 from ..model.scenario import SCENARIOS
-from ..params import KMH
+from ..params import KMH, Range
+from ..params.groups import NON_NEGATIVE, POSITIVE
 
 STATISTICS = {
     "min": ("N", "minimum of the total contact force F_Σ"),
@@ -45,7 +45,11 @@ FIRST_SEED = 2026
 calibration used 2026, 1, 2: docs/parameters.md)."""
 
 _TOP_KEYS = ("name", "seeds", "free", "case")
-_TARGET_KEYS = ("value", "weight", "tolerance", "scale", "side")
+TARGET_NUMBERS = {"value": (Range(), "a finite number"), "weight": (NON_NEGATIVE, "a finite number ≥ 0"),
+                  "tolerance": (NON_NEGATIVE, "a finite number ≥ 0"), "scale": (POSITIVE, "a finite number > 0")}
+"""The numbers of a target (schema: key → valid range, and the words of its error); a case's speed,
+protocol and seeds are checked against their own homes (InstanceSpec, Timeline)."""
+_TARGET_KEYS = tuple(TARGET_NUMBERS) + ("side",)
 SIDES = ("both", "at-most", "at-least")
 """How a target counts a deviation: both ways, only above (the measured value is an upper
 bound) or only below (a lower bound)."""
@@ -230,24 +234,21 @@ def _target(name: str, value, label: str) -> Target:
 
     def number(key, default):
         v = spec.get(key, default)
+        shown = f"{name}{'' if key == 'value' else '.' + key}"
         if isinstance(v, bool):
-            raise ValueError(f"{label}: {name}{'' if key == 'value' else '.' + key}: {v!r} is not a number")
-        return parse_number(f"{label}: {name}" + ("" if key == "value" else f".{key}"), v, "float")
+            raise ValueError(f"{label}: {shown}: {v!r} is not a number")
+        x = parse_number(f"{label}: {shown}", v, "float")
+        valid, text = TARGET_NUMBERS[key]
+        if not valid.contains(x):
+            raise ValueError(f"{label}: {shown} = {x:g} must be {text}")
+        return x
 
     measured, weight, tolerance = number("value", None), number("weight", 1.0), number("tolerance", 0.0)
     scale = number("scale", None) if "scale" in spec else None
     side = _known(str(spec.get("side", "both")), SIDES, f"side of {name}", label)
-    if not math.isfinite(measured):
-        raise ValueError(f"{label}: {name} = {measured:g}: a measured value must be finite")
     if scale is None and measured == 0.0:
         raise ValueError(f"{label}: {name} = 0: relative errors need a non-zero measured value or an explicit "
                          f"scale, e.g. {name} = {{ value = 0.0, tolerance = 5.0, scale = 100.0 }}")
-    if scale is not None and not (math.isfinite(scale) and scale > 0):
-        raise ValueError(f"{label}: {name}.scale = {scale:g} must be a finite number > 0")
-    if not (math.isfinite(tolerance) and tolerance >= 0):
-        raise ValueError(f"{label}: {name}.tolerance = {tolerance:g} must be a finite number ≥ 0")
-    if not (math.isfinite(weight) and weight >= 0):
-        raise ValueError(f"{label}: {name}.weight = {weight:g} must be a finite number ≥ 0")
     return Target(name, measured, weight, tolerance, scale, side)
 
 

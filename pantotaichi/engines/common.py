@@ -34,7 +34,7 @@ def step_plan(timeline, dt: float) -> StepPlan:
     rec_every = int(round(ratio))
     if rec_every < 1 or abs(ratio - rec_every) > 1e-9 * ratio:
         raise ValueError(f"dt = {dt:g} s must divide the output interval {interval:g} s")
-    n_samples = len(timeline.sample_times())
+    n_samples = timeline.n_samples
     return StepPlan(timeline.t_start, dt, (n_samples - 1) * rec_every, rec_every, n_samples)
 
 

@@ -12,6 +12,7 @@ from typing import Optional
 import numpy as np
 
 from . import scenario
+from ..inputs import check_fields, setting
 from ..params import KMH, Parameters, Range, field_info
 
 DESIGN_FIELDS = {"l0": "half_spacing", "lk": "spring_box_length", "kb": "spring_box_stiffness",
@@ -87,27 +88,38 @@ class InstanceSpec:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
+_SECONDS = Range(0.0, None)
+_POSITIVE = Range(0.0, None, lo_open=True)
+
+
 @dataclass(frozen=True)
 class Timeline:
-    """Run protocol shared by all engines (SPEC §2.4)."""
+    """Run protocol shared by all engines (SPEC §2.4). Every field's unit and range is its
+    metadata (finite values; :meth:`validate` adds t_run ≤ window_start < t_end)."""
 
-    t_end: float = 5.0          # [s]
-    t_run: float = 3.0          # t_r: start of running [s]
-    window_start: float = 3.2   # start of the statistics window [s]
-    sample_rate: float = 1000.0  # resampling rate of the outputs [Hz]
-    start: str = "static"       # "static" (equilibrium at t_r) | "raise" (simulate 0..t_r)
-    raise_time: float = 1.0     # uplift ramp duration in the raise phase [s]
-    touch_force: float = 20.0   # total contact force when the raise phase starts [N]
+    t_end: float = setting(5.0, "s", "end of the run", _POSITIVE)
+    t_run: float = setting(3.0, "s", "t_r: start of running", _SECONDS)
+    window_start: float = setting(3.2, "s", "start of the statistics window", _SECONDS)
+    sample_rate: float = setting(1000.0, "Hz", "resampling rate of the outputs", _POSITIVE)
+    start: str = setting("static", "", "static (equilibrium at t_r) | raise (simulate 0..t_r)",
+                         choices=("static", "raise"))
+    raise_time: float = setting(1.0, "s", "uplift ramp duration in the raise phase", _POSITIVE)
+    touch_force: float = setting(20.0, "N", "total contact force when the raise phase starts", _SECONDS)
 
     def validate(self) -> None:
+        """One-line ``ValueError`` for a field outside its range or an impossible protocol."""
         if self.start not in ("static", "raise"):
             raise ValueError(f"start must be 'static' or 'raise', got {self.start!r}")
+        check_fields(self)
         if not (0 <= self.t_run < self.t_end and self.t_run <= self.window_start < self.t_end):
             raise ValueError("need 0 ≤ t_run ≤ window_start < t_end")
         if self.start == "raise" and not (0 < self.raise_time <= self.t_run):
             raise ValueError("raise_time must be in (0, t_run]")
-        if self.sample_rate <= 0:
-            raise ValueError("sample_rate must be > 0")
+
+    @property
+    def n_samples(self) -> int:
+        """Number of output samples from the start of the simulation to t_end (both included)."""
+        return int(round((self.t_end - self.t_start) * self.sample_rate)) + 1
 
     @property
     def t_start(self) -> float:
@@ -115,8 +127,7 @@ class Timeline:
 
     def sample_times(self) -> np.ndarray:
         """Output times from the start of the simulation to t_end [s]."""
-        n = int(round((self.t_end - self.t_start) * self.sample_rate))
-        return self.t_start + np.arange(n + 1) / self.sample_rate
+        return self.t_start + np.arange(self.n_samples) / self.sample_rate
 
     def uplift_ramp(self, t: float) -> float:
         """Share of the working uplift applied at time t (smoothstep during the raise)."""

@@ -8,10 +8,11 @@ from .files import (DEFAULT_PRESET, EffectiveParams, describe, load, params_hash
                     to_toml)
 from .groups import (GROUPS, KMH, ContactParams, FrictionParams, G, LineParams, LumpedPantographParams,
                      PantographParams, Parameters, Range, SupportDeviationParams, field_info, field_names)
-from .overrides import apply_overrides, check_params, check_value, flat_overrides, split_name, with_updates
+from .overrides import (apply_overrides, check_params, check_value, flat_overrides, override_tables, split_name,
+                        with_updates)
 
 __all__ = ["DEFAULT_PRESET", "EffectiveParams", "describe", "load", "params_hash", "preset_names", "record",
            "to_toml", "GROUPS", "KMH", "ContactParams", "FrictionParams", "G", "LineParams",
            "LumpedPantographParams", "PantographParams", "Parameters", "Range", "SupportDeviationParams",
-           "field_info", "field_names", "apply_overrides", "check_params", "check_value", "flat_overrides",
+           "field_info", "field_names", "apply_overrides", "check_params", "check_value", "flat_overrides", "override_tables",
            "split_name", "with_updates"]

@@ -97,3 +97,31 @@ def flat_overrides(assignments: dict) -> dict:
         group, fname = split_name(name)
         out.setdefault(group, {})[fname] = value
     return out
+
+
+def override_tables(mapping: dict, where: str = "") -> dict:
+    """``{group: {field: value}}`` from a TOML ``[params]`` table in any of the forms the docs
+    show: nested tables (``[params.line] trail_spans = 3``, or ``line.trail_spans = 3``) and
+    quoted dotted keys (``"line.trail_spans" = 3``, the form of ``--set`` and sweep axes), mixed
+    freely. A bare field name (``trail_spans = 3``) or a field given twice is a one-line error
+    that names it (and the group that has such a field)."""
+    at = f" ({where})" if where else ""
+    out: dict = {}
+    for key, value in mapping.items():
+        if "." in key:
+            group, fname = split_name(key)
+            pairs = [(group, fname, value)]
+        elif key in GROUPS:
+            if not isinstance(value, dict):
+                raise ValueError(f"[params.{key}] must be a table of name = value{at}")
+            pairs = [(key, fname, v) for fname, v in value.items()]
+        else:
+            owners = [g for g in GROUPS if key in field_names(type(getattr(Parameters(), g)))]
+            hint = (f"; write \"{owners[0]}.{key}\" = ... or put it under [params.{owners[0]}]" if owners
+                    else f"; a [params] key is GROUP.FIELD or a table [params.GROUP] (groups: {', '.join(GROUPS)})")
+            raise ValueError(f"[params] {key} names no parameter group{hint}{at}")
+        for group, fname, v in pairs:
+            if fname in out.setdefault(group, {}):
+                raise ValueError(f"[params] {group}.{fname} is given twice{at}")
+            out[group][fname] = v
+    return out

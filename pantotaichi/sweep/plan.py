@@ -17,7 +17,7 @@ from typing import Iterator
 from ..config import AUTO_DT, SWEEP_CHUNK_SIZE, EngineConfig, parse_dt
 from ..inputs import check_name, parse_number, read_toml
 from ..model import VARIANTS, InstanceSpec, Timeline
-from ..params import KMH, EffectiveParams, Parameters, apply_overrides, flat_overrides, record
+from ..params import KMH, EffectiveParams, Parameters, apply_overrides, flat_overrides, override_tables, record
 from ..params import load as load_params
 from .checks import check_engine_available, check_plan
 from .grammar import (axis_from_toml, axis_kind, check_axis, is_shared, parse_assignment, parse_axis,
@@ -163,7 +163,7 @@ def load_sweep_file(path) -> SweepFile:
             raise ValueError(f"{path.name}: [{label}] must be a table")
     axes = {name: axis_from_toml(name, value) for name, value in sweep.items()}
     parse_settings(run)  # names and types checked now, values when merged with the CLI
-    return SweepFile(axes, dict(run), overrides)
+    return SweepFile(axes, dict(run), override_tables(overrides, path.name))
 
 
 # ---------------------------------------------------------------- the plan
@@ -274,7 +274,7 @@ def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
     run.validate()
     eff = params if isinstance(params, EffectiveParams) else load_params(params)
     if loaded.params:
-        eff = eff.with_overrides({k: dict(v) for k, v in loaded.params.items()}, Path(sweep_file).name)
+        eff = eff.with_overrides(loaded.params, Path(sweep_file).name)
     cli = {}
     for text in param_args:
         section, fname, value = parse_param_override(text)
