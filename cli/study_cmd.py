@@ -14,7 +14,7 @@ import typer
 
 from pantotaichi.indices import PRIMARY_KEYS
 
-from .common import PARAMS, err_console, guarded, load_params, print_json
+from .common import PARAMS, YES, check_options, err_console, guarded, load_params, param_inputs, print_json
 
 study_app = typer.Typer(no_args_is_help=True, add_completion=False,
                         help="The paper's studies, each as ensemble launches (SPEC §5).")
@@ -39,6 +39,25 @@ def _config(engine: str, quick: bool, dt: Optional[float], t_end: Optional[float
         cfg = cfg.with_(timeline=replace(cfg.timeline, t_end=t_end))
     cfg.timeline.validate()
     return cfg
+
+
+def _prepare(ctx, engine: str, quick: bool, dt, t_end, params_spec, *, yes: bool, n_instances: int = 1,
+             outputs=()):
+    """Every check before a study runs: options that need another (``pantotaichi.needs``), every
+    output, the settings (:func:`_config`) and the cost guard on the ``n_instances`` the study
+    runs at least (``pantotaichi.cost``); the study's :class:`StudyConfig`."""
+    from pantotaichi.cost import check_cost
+    from pantotaichi.io.paths import check_outputs
+    check_options(ctx)
+    check_outputs(outputs, param_inputs(params_spec))
+    cfg = _config(engine, quick, dt, t_end, params_spec)
+    check_cost(cfg.ensemble, n_instances, yes)
+    return cfg
+
+
+def _file_out(path):
+    from pantotaichi.io.paths import Output
+    return [Output("--out", path)]
 
 
 def _log(msg: str) -> None:
@@ -77,11 +96,11 @@ def _fmt_idx(d: dict) -> str:
 
 @study_app.command("response")
 @guarded
-def response(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-             t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS):
+def response(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+             t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES):
     """Baseline vs adverse at 120 km/h: max/min/mean/std of the total force (Table 2)."""
     from pantotaichi.studies.response import run_response
-    out = run_response(_config(engine, quick, dt, t_end, params_spec))
+    out = run_response(_prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes))
     data = {"table2": out["table2"], "config": out["config"]}
     _emit(data, json_out, lambda d: [f"{c}: " + "  ".join(f"{k} {d['table2'][c][k]:.2f} N"
                                                            for k in ("max", "min", "mean", "std"))
@@ -90,23 +109,23 @@ def response(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT
 
 @study_app.command("convergence")
 @guarded
-def convergence(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS):
+def convergence(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES):
     """4 vs 8 elements per span and dt vs dt/2 (Table 3)."""
     from pantotaichi.studies.response import run_convergence
-    out = run_convergence(_config(engine, quick, dt, t_end, params_spec))
+    out = run_convergence(_prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes))
     _emit(out, json_out, lambda d: [f"{r['elements_per_span']} el/span, dt {r['dt_ms']:.3f} ms: {_fmt_idx(r)}"
                                     for r in d["table3"]] + [f"max |change| {d['max_abs_change_pct']:.3f} %"])
 
 
 @study_app.command("sensitivity")
 @guarded
-def sensitivity(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+def sensitivity(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES,
                 no_f0: bool = typer.Option(False, "--no-f0", help="leave out the F0 ±30 % check")):
     """One-factor-at-a-time l0, lk, kb, cb at ±10/20/30 % as one ensemble (§4.1)."""
     from pantotaichi.studies.sensitivity import run_sensitivity
-    out = run_sensitivity(_config(engine, quick, dt, t_end, params_spec), include_f0=not no_f0)
+    out = run_sensitivity(_prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes), include_f0=not no_f0)
     data = {k: v for k, v in out.items() if k != "cases"}
     _emit(data, json_out, lambda d: [f"{p}: trends " + "  ".join(f"{k} {d['trend'][p][k]:+.3f}"
                                                                  for k in PRIMARY_KEYS)
@@ -116,13 +135,13 @@ def sensitivity(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] =
 
 @study_app.command("optimise")
 @guarded
-def optimise(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-             t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+def optimise(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+             t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES,
              weights: str = typer.Option("W1", "--weights", help="W1 | W2 | W3 (Table 7)")):
     """Coordinate search over l0, lk, kb, cb (§4.2; Tables 4–5)."""
     from pantotaichi.studies.objective import Weights
     from pantotaichi.studies.optimisation import run_optimisation
-    out = run_optimisation(_config(engine, quick, dt, t_end, params_spec), Weights.named(weights))["summary"]
+    out = run_optimisation(_prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes), Weights.named(weights))["summary"]
     _emit(out, json_out, lambda d: ["r: " + "  ".join(f"{k} {v:+.3f}" for k, v in d["r"].items()),
                                     f"J {d['J0']:.4f} → {d['J']:.4f} ({d['J_reduction_pct']:.2f} %)",
                                     "before: " + _fmt_idx(d["table5"]["before"]),
@@ -131,13 +150,13 @@ def optimise(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT
 
 @study_app.command("robustness")
 @guarded
-def robustness(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, r: Optional[str] = R_OPT):
+def robustness(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES, r: Optional[str] = R_OPT):
     """Friction seeds with +10 % ranking, weight sets, cross-condition (Tables 6–8)."""
     from pantotaichi.studies.objective import Weights
     from pantotaichi.studies.optimisation import DesignEvaluator
     from pantotaichi.studies.robustness import run_cross_condition, run_seeds, weights_table
-    cfg = _config(engine, quick, dt, t_end, params_spec)
+    cfg = _prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes)
     r_opt = _r_vector(cfg, r)
     ev = DesignEvaluator(cfg, Weights())
     ev.simulate([(0.0,) * 4, r_opt])
@@ -151,14 +170,14 @@ def robustness(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = 
 
 @study_app.command("montecarlo")
 @guarded
-def montecarlo(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, r: Optional[str] = R_OPT,
+def montecarlo(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES, r: Optional[str] = R_OPT,
                n: int = typer.Option(1000, "--n", min=2, help="number of friction/support realisations"),
-               seed: int = typer.Option(2026, "--seed", help="master seed of the realisations"),
+               seed: int = typer.Option(2026, "--seed", min=0, max=2**32 - 1, help="master seed of the realisations"),
                out: Optional[Path] = typer.Option(None, "--out", help="write the full result (JSON) here")):
     """Beyond the paper: improvement distributions over n random realisations."""
     from pantotaichi.studies.montecarlo import run_monte_carlo
-    cfg = _config(engine, quick, dt, t_end, params_spec)
+    cfg = _prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes, n_instances=2 * n, outputs=_file_out(out))
     res = run_monte_carlo(cfg, _r_vector(cfg, r), n, seed)
     _write(out, res)
     data = {k: v for k, v in res.items() if k not in ("improvements_pct", "seeds")}
@@ -169,14 +188,14 @@ def montecarlo(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float]
 
 @study_app.command("scan")
 @guarded
-def scan(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-         t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, r: Optional[str] = R_OPT,
+def scan(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+         t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES, r: Optional[str] = R_OPT,
          n: int = typer.Option(10000, "--n", min=2, help="number of designs in the ±30 % box"),
          method: str = typer.Option("sobol", "--method", help="sobol | grid"),
          out: Optional[Path] = typer.Option(None, "--out", help="write every design's result (JSON) here")):
     """Beyond the paper: dense scan of the design box, best design and Pareto front."""
     from pantotaichi.studies.montecarlo import run_scan
-    cfg = _config(engine, quick, dt, t_end, params_spec)
+    cfg = _prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes, n_instances=n, outputs=_file_out(out))
     res = run_scan(cfg, _r_vector(cfg, r), n, method)
     _write(out, res)
     data = {k: v for k, v in res.items() if k not in ("r", "J", "feasible", "eta")}
@@ -187,25 +206,40 @@ def scan(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
 
 @study_app.command("budget")
 @guarded
-def budget(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-           t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+def budget(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+           t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES,
            speeds: str = typer.Option("80,120", "--speeds", help="operating speeds \\[km/h], comma-separated"),
            cases: str = typer.Option("baseline,adverse", "--cases", help="baseline and/or adverse"),
            run_in: str = typer.Option("0.2,1,3,10", "--run-in", help="run-in times \\[s] of the run-in table")):
     """Beyond the paper: the force-fluctuation budget by source, and indices vs run-in time."""
+    from dataclasses import replace
+    from pantotaichi.cost import check_cost
+    from pantotaichi.model import InstanceSpec
+    from pantotaichi.params import KMH
     from pantotaichi.studies.budget import CASE_COMPONENTS, run_budget
-    cfg = _config(engine, quick, dt, t_end, params_spec)
+    cfg = _prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes)
     case_list = [c.strip() for c in cases.split(",") if c.strip()]
     for c in case_list:
         if c not in CASE_COMPONENTS:
             raise ValueError(f"--cases: unknown case {c!r}; choose from baseline, adverse")
-    out = run_budget(cfg, _floats("--speeds", speeds), case_list, _floats("--run-in", run_in))
+    speed_list, run_in_list = _floats("--speeds", speeds), _floats("--run-in", run_in)
+    for v in speed_list:
+        try:
+            InstanceSpec(speed=v * KMH).validate()
+        except ValueError as exc:
+            raise ValueError(f"{exc} (--speeds)") from None
+    tl = cfg.timeline     # the settled run: the longest run-in, then the window
+    longest = replace(tl, t_end=tl.t_run + max(run_in_list) + tl.t_end - tl.window_start, window_start=tl.t_run)
+    check_cost(replace(cfg.ensemble, timeline=longest), 1, yes)
+    out = run_budget(cfg, speed_list, case_list, run_in_list)
     _emit(out, json_out, _budget_lines)
 
 
 def _floats(option: str, text: str) -> tuple:
+    """Comma-separated positive, finite numbers."""
+    from pantotaichi.inputs import parse_number
     try:
-        values = tuple(float(v) for v in text.split(",") if v.strip())
+        values = tuple(parse_number(option, v, "float") for v in text.split(",") if v.strip())
     except ValueError:
         raise ValueError(f"{option} needs comma-separated numbers, got {text!r}") from None
     if not values or any(v <= 0 for v in values):
@@ -228,10 +262,17 @@ def _budget_lines(d: dict) -> list:
 
 
 def _write(path: Optional[Path], obj) -> None:
+    """The result as JSON at ``path`` (checked before the study ran), atomically."""
     if path is not None:
         from pantotaichi.io.jsondata import jsonable
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(jsonable(obj), indent=1), encoding="utf-8")
+        from pantotaichi.sweep.sinks import AtomicFile
+        f = AtomicFile(path)
+        try:
+            f.fh.write(json.dumps(jsonable(obj), indent=1))
+            f.commit()
+        except BaseException:
+            f.abort()
+            raise
 
 
 REPRODUCE_KEYS = ("table2", "table3", "table4", "table5", "table7", "table8", "sensitivity_ranking", "config",
@@ -240,8 +281,8 @@ REPRODUCE_KEYS = ("table2", "table3", "table4", "table5", "table7", "table8", "s
 
 
 @guarded
-def reproduce(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-              t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+def reproduce(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+              t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES,
               out: Path = typer.Option(Path("reproduction"), "--out", help="report folder"),
               figures: bool = typer.Option(True, "--figures/--no-figures", help="draw the PNG figures"),
               budget: bool = typer.Option(True, "--budget/--no-budget", help="also the fluctuation budget and run-in"),
@@ -249,7 +290,11 @@ def reproduce(*, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] 
                                         help="realisations of the random inputs each statement is judged on (1: seed 2026 only)")):
     """Every study of the paper end to end; writes OUT/report.md, summary.json, figures."""
     from pantotaichi.studies.reproduce import reproduce as run
-    summary = run(_config(engine, quick, dt, t_end, params_spec), out_dir=out, figures=figures, log=_log,
+    from pantotaichi.io.paths import Output
+    from pantotaichi.studies.reproduce import REPORT_FILES
+    cfg = _prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes, n_instances=seeds,
+                   outputs=[Output("--out", out, True, REPORT_FILES)])
+    summary = run(cfg, out_dir=out, figures=figures, log=_log,
                   budget=budget, seeds=seeds)
     data = {k: summary[k] for k in REPRODUCE_KEYS if k in summary}
     data["table6"] = summary["table6"]["summary"]

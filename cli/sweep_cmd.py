@@ -17,7 +17,7 @@ from rich.table import Table
 
 from pantotaichi.config import BACKENDS, PRECISIONS, SWEEP_CHUNK_SIZE
 
-from .common import PARAMS, err_console, guarded, interrupt_exit_code
+from .common import PARAMS, YES, check_options, err_console, guarded, interrupt_exit_code, param_inputs
 
 
 # The table fits 80 columns with a few axes; max/min and the rest are in the files.
@@ -25,14 +25,20 @@ _TABLE_INDICES = (("eta_phi", "η_φ\n[deg]", "{:.3f}"), ("eta_sigma", "η_σ\n[
                   ("eta_U", "η_U\n[%]", "{:.2f}"), ("mean", "mean\n[N]", "{:.1f}"))
 
 
+def _check_outputs(file, params_spec, csv_path, json_path, mcap_path) -> None:
+    """Every output (the CSV's .params.toml too) before anything is built or run; none may
+    replace another or an input."""
+    from pantotaichi.io.paths import Output, check_outputs
+    from pantotaichi.sweep.sinks import params_path
+    outputs = [Output("--csv", csv_path), Output("--csv (its parameter file)", params_path(csv_path) if csv_path else None),
+               Output("--json-out", json_path), Output("--mcap", mcap_path)]
+    inputs = ([("--file", file)] if file is not None else []) + param_inputs(params_spec)
+    check_outputs(outputs, inputs)
+
+
 def _open_sinks(plan, csv_path, json_path, json_stdout, mcap_path):
-    """Open every output before simulating: an unwritable path fails now, with nothing run."""
-    from pantotaichi.sweep.sinks import ArchiveSink, CsvSink, JsonSink, Sinks, params_path
-    paths = [Path(p).resolve() for p in (csv_path, json_path, mcap_path) if p is not None]
-    if csv_path is not None:
-        paths.append(params_path(csv_path).resolve())
-    if len(set(paths)) < len(paths):
-        raise ValueError("--csv (and its .params.toml), --json-out and --mcap must name different files")
+    """Open every output before simulating (their paths were checked before the plan was made)."""
+    from pantotaichi.sweep.sinks import ArchiveSink, CsvSink, JsonSink, Sinks
     sinks = Sinks()
     if mcap_path is not None:
         sinks.add(ArchiveSink, mcap_path, plan)
@@ -110,6 +116,7 @@ def _fmt(value) -> str:
 
 @guarded
 def sweep(
+    ctx: typer.Context,
     *,
     set_: List[str] = typer.Option([], "--set", "-s", metavar="NAME=SPEC",
                                    help="sweep axis: NAME=START:STOP:NUM (grid, NUM points) or NAME=v1,v2 (list); "
@@ -142,16 +149,20 @@ def sweep(
     json_stdout: bool = typer.Option(False, "--json", help="print the JSON document on stdout (no table)"),
     mcap: Optional[Path] = typer.Option(None, "--mcap", help="archive histories, beam snapshots and indices "
                                                              "(MCAP; replay with pantotaichi replay)"),
-    rows: int = typer.Option(50, help="instances shown in the table"),
+    rows: int = typer.Option(50, min=0, help="instances shown in the table"),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="progress bar on stderr"),
+    yes: bool = YES,
 ):
     """Run an ensemble sweep; print indices per instance, write CSV/JSON."""
+    from pantotaichi.cost import GUARD_CPU_S
     from pantotaichi.sweep import make_plan
     settings = {"engine": engine, "backend": backend, "precision": precision, "dt": dt, "tolerance": tolerance,
                 "elements_per_span": elements_per_span, "t_end": t_end, "window_start": window_start,
                 "start": start, "variant": variant, "chunk_size": chunk_size, "executor": executor,
                 "scheduler": scheduler, "workers": workers}
-    plan = make_plan(set_, file, settings, param, params_spec)
+    check_options(ctx, skip=settings)     # the run settings: make_plan checks them with the file's
+    _check_outputs(file, params_spec, csv, json_out, mcap)
+    plan = make_plan(set_, file, settings, param, params_spec, max_cpu_s=None if yes else GUARD_CPU_S)
     if plan.dt_choice:
         c = plan.dt_choice
         err_console.print(f"dt auto: {c['dt']:g} s (estimated largest index error {100 * c['estimated_error']:.3g} %, "

@@ -91,8 +91,10 @@ def check_cost(setup, n_instances: int, yes: bool = False, *, note: str = "",
 
 
 def _duration(cpu_s: float) -> str:
-    if not math.isfinite(cpu_s) or cpu_s > 1e9:
-        return f"{cpu_s:.3g} s" if math.isfinite(cpu_s) else "an unbounded time"
+    if not math.isfinite(cpu_s):
+        return "an unbounded time"
+    if cpu_s >= 365 * 86400:
+        return f"{cpu_s / (365 * 86400):.3g} years"
     if cpu_s >= 86400:
         return f"{cpu_s / 86400:.3g} days"
     if cpu_s >= 3600:

@@ -180,6 +180,10 @@ def make_figures(raw: dict, cfg: StudyConfig, out: Path) -> dict:
     return dict(sorted(figs.items(), key=lambda kv: kv[1]))
 
 
+REPORT_FILES = ("report.md", "summary.json")
+"""The files :func:`reproduce` writes into its folder beside the figures (``fig*.png``)."""
+
+
 def reproduce(cfg: StudyConfig, out_dir=None, figures: bool = True, log=None, budget: bool = True,
               seeds: int = 1) -> dict:
     """Run everything; with ``out_dir`` write report.md, summary.json and the figures.

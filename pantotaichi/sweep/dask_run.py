@@ -27,6 +27,34 @@ from .checks import sweep_line_spans
 from .run import SweepOutcome, block_extra, chunk_rows, ensemble_setup, record_chunk, steps_per_instance
 
 
+CONNECT_TIMEOUT_S = 5.0
+"""How long a scheduler may take to answer [s]: an unreachable one is refused in this time."""
+
+
+def check_scheduler(address: str, timeout: float = 3.0) -> None:
+    """One-line ``ValueError`` unless a TCP connection to the scheduler ``address``
+    (``tcp://HOST:PORT``, ``tls://HOST:PORT`` or ``HOST:PORT``) opens within ``timeout`` seconds;
+    other protocols are left to Dask's own connect (:data:`CONNECT_TIMEOUT_S`)."""
+    import socket
+    from urllib.parse import urlsplit
+    text = str(address).strip()
+    parts = urlsplit(text if "://" in text else f"tcp://{text}")
+    if parts.scheme not in ("tcp", "tls"):
+        return
+    try:
+        host, port = parts.hostname, parts.port or 8786
+    except ValueError:
+        raise ValueError(f"--scheduler {address!r} is not an address (tcp://HOST:PORT)") from None
+    if not host:
+        raise ValueError(f"--scheduler {address!r} is not an address (tcp://HOST:PORT)")
+    try:
+        socket.create_connection((host, port), timeout=timeout).close()
+    except OSError as exc:
+        reason = "timed out" if isinstance(exc, socket.timeout) else (exc.strerror or str(exc))
+        raise ValueError(f"--scheduler {address}: no Dask scheduler answers at {host}:{port} ({reason}, "
+                         f"{timeout:g} s)") from None
+
+
 def simulate_chunk(setup, specs, n_spans: int):
     """One chunk on a worker, through the ensemble runner with the local sweep's own prepared
     setup: (resolved specs, results)."""
@@ -54,7 +82,12 @@ class DaskExecutor:
                 raise ValueError("the dask executor needs dask and distributed: "
                                  "pip install 'pantotaichi[dask]'") from None
             if self.scheduler:
-                self.client = Client(self.scheduler, timeout="30s")
+                check_scheduler(self.scheduler)
+                try:
+                    self.client = Client(self.scheduler, timeout=f"{CONNECT_TIMEOUT_S:g}s")
+                except Exception as exc:     # timeouts, refused connections, a peer that is no scheduler
+                    raise ValueError(f"--scheduler {self.scheduler}: no Dask scheduler answers "
+                                     f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})") from None
             else:
                 # one task per worker at a time; the worker's Taichi kernels share the cores
                 threads = max(1, (os.cpu_count() or 1) // self.n_workers)

@@ -29,6 +29,10 @@ SWEEP_PARAMETERS = {
 }
 
 
+MAX_AXIS_POINTS = 10**7
+"""Most points of one axis: its values are held in memory (the product of the axes is not)."""
+
+
 def is_shared(name: str) -> bool:
     """A shared-parameter axis (``group.field``) rather than a per-instance one."""
     return "." in name
@@ -53,8 +57,8 @@ def grid(name: str, start, stop, num) -> list:
         raise ValueError(f"{name}: a grid a:b:n needs numbers; give a list instead")
     a, b = parse_number(name, start, "float"), parse_number(name, stop, "float")
     n = parse_number(f"{name} (number of points)", num, "int")
-    if n < 1:
-        raise ValueError(f"{name}: a grid needs at least 1 point, got {n}")
+    if not 1 <= n <= MAX_AXIS_POINTS:
+        raise ValueError(f"{name}: a grid has 1 to {MAX_AXIS_POINTS:.0e} points, got {n}")
     return [parse_number(name, v, kind) for v in np.linspace(a, b, n)]
 
 

@@ -15,9 +15,10 @@ from pathlib import Path
 from typing import Iterator
 
 from ..config import AUTO_DT, SWEEP_CHUNK_SIZE, EngineConfig, parse_dt
-from ..inputs import check_name, parse_number, read_toml
+from ..inputs import check_field, check_fields, check_name, parse_number, read_toml, setting
 from ..model import VARIANTS, InstanceSpec, Timeline
-from ..params import KMH, EffectiveParams, Parameters, apply_overrides, flat_overrides, override_tables, record
+from ..needs import check_needs, option_label
+from ..params import KMH, EffectiveParams, Parameters, Range, apply_overrides, flat_overrides, override_tables, record
 from ..params import load as load_params
 from .checks import check_engine_available, check_plan
 from .grammar import (axis_from_toml, axis_kind, check_axis, is_shared, parse_assignment, parse_axis,
@@ -25,6 +26,8 @@ from .grammar import (axis_from_toml, axis_kind, check_axis, is_shared, parse_as
 
 
 EXECUTORS = ("local", "dask")
+MAX_WORKERS = 256
+"""Most worker processes of a LocalCluster (a typo of 10⁶ would fork that many)."""
 SWEEP_ENGINE = EngineConfig(chunk_size=SWEEP_CHUNK_SIZE, snapshot_every=0, keep_histories=False)
 """A sweep's engine settings: indices only, no beam snapshots (memory per chunk)."""
 ENGINE_SETTINGS = ("dt", "tolerance", "precision", "backend", "chunk_size")
@@ -47,9 +50,11 @@ class RunSettings:
     start: str = "static"            # "static" | "raise" (Timeline.start)
     elements_per_span: int = 4
     variant: str = "multibody"
-    executor: str = "local"          # "local" | "dask" (docs/distributed.md)
+    executor: str = setting("local", "", "run the chunks here or on a Dask cluster (docs/distributed.md)",
+                            choices=EXECUTORS)
     scheduler: str | None = None     # Dask scheduler address; None: a LocalCluster here
-    workers: int = 2                 # LocalCluster worker processes
+    workers: int = setting(2, "", "worker processes of a LocalCluster on this machine", Range(1, MAX_WORKERS),
+                           integer=True)
 
     # the engine settings, read through (they live in ``config``)
     dt = property(lambda self: self.config.dt, doc="time step [s] (or 'auto' before the plan chose it)")
@@ -78,20 +83,24 @@ class RunSettings:
         return replace(self.config, snapshot_every=EngineConfig().snapshot_every, keep_histories=True)
 
     def validate(self) -> None:
-        """One-line ``ValueError`` for a bad setting (the engine settings were checked when made)."""
+        """One-line ``ValueError`` for a bad setting (the engine settings were checked when made;
+        the mesh against its home, :class:`~pantotaichi.ensemble.EnsembleSetup`)."""
+        from ..ensemble import EnsembleSetup
         self.config.check_engine(self.engine)
         check_name(self.variant, VARIANTS, "variant")
-        if self.elements_per_span < 1:
-            raise ValueError(f"elements_per_span must be ≥ 1, got {self.elements_per_span}")
-        check_name(self.executor, EXECUTORS, "executor")
-        if self.workers < 1:
-            raise ValueError(f"workers must be ≥ 1, got {self.workers}")
+        check_fields(self)
+        check_setup_field(EnsembleSetup, "elements_per_span", self.elements_per_span)
         tl = self.timeline()
         try:
             tl.validate()
         except ValueError as exc:
             raise ValueError(f"{exc} (t_run = {tl.t_run:g} s, window_start = {tl.window_start:g} s, "
                              f"t_end = {tl.t_end:g} s)") from None
+
+
+def check_setup_field(cls, name: str, value) -> None:
+    """``value`` against the range of field ``name`` of dataclass ``cls`` (its one home)."""
+    check_field(name, value, next(f for f in fields(cls) if f.name == name).metadata)
 
 
 _SETTING_TYPES = {"engine": "str", "backend": "str", "precision": "str", "dt": "float", "dt_auto": "bool",
@@ -247,14 +256,17 @@ class SweepPlan:
 
 
 def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
-              param_args=(), params=None) -> SweepPlan:
+              param_args=(), params=None, *, max_cpu_s: float | None = None) -> SweepPlan:
     """Merge a TOML file, ``--set`` axes, CLI settings, ``--params`` and ``--param``; check all.
 
     Precedence: defaults < file < command line (a ``--set`` axis replaces the file's axis
     of the same name; a setting given on the command line replaces the file's). ``params``:
     a preset name, a parameter file, or an :class:`EffectiveParams` (default ``line-test``).
     Shared-parameter axes are moved before the per-instance axes: they vary slowest, so each
-    distinct parameter set is one contiguous block of instances (one ensemble).
+    distinct parameter set is one contiguous block of instances (one ensemble). A setting given
+    that the sweep would not use is refused (:mod:`pantotaichi.needs`); ``max_cpu_s``: refuse a
+    sweep whose estimated cost is above it (:mod:`pantotaichi.cost`; None: no guard), before the
+    first probe is built and again once ``dt = "auto"`` is chosen.
     """
     loaded = load_sweep_file(sweep_file) if sweep_file is not None else SweepFile({}, {}, {})
     axes = dict(loaded.axes)
@@ -270,8 +282,13 @@ def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
     for name, values in axes.items():
         check_axis(name, values)
     axes = {n: axes[n] for n in sorted(axes, key=lambda n: not is_shared(n))}
-    run = settings_from(parse_settings(loaded.run) | parse_settings(settings or {}))
+    from_file, from_cli = parse_settings(loaded.run), parse_settings(settings or {})
+    run = settings_from(from_file | from_cli)
     run.validate()
+    _check_needs(run, from_file, from_cli, sweep_file)
+    if run.executor == "dask" and run.scheduler:
+        from .dask_run import check_scheduler
+        check_scheduler(run.scheduler)          # reachable, in seconds, before anything is built
     eff = params if isinstance(params, EffectiveParams) else load_params(params)
     if loaded.params:
         eff = eff.with_overrides(loaded.params, Path(sweep_file).name)
@@ -283,9 +300,31 @@ def make_plan(set_args=(), sweep_file=None, settings: dict | None = None,
         eff = eff.with_overrides(cli, "--param")
     plan = SweepPlan(axes, run, eff)
     check_engine_available(run.engine)
+    _check_cost(plan, max_cpu_s)             # dt auto: at its largest step, before any probe
     plan = prepare_plan(plan)
+    if plan.dt_choice is not None:
+        c = plan.dt_choice
+        _check_cost(plan, max_cpu_s, f"--dt auto chose {c['dt']:g} s for --tolerance {c['tolerance']:g}: ")
     check_plan(plan)
     return plan
+
+
+def _check_needs(run: RunSettings, from_file: dict, from_cli: dict, sweep_file) -> None:
+    """The settings given (in the file's ``[run]`` or on the command line) against what they need."""
+    given = {k: f"{k} ([run] of {Path(sweep_file).name})" for k in from_file}
+    given.update({k: option_label(k) for k in from_cli})
+    values = {f.name: getattr(run, f.name) for f in fields(run) if f.name != "config"}
+    values.update(dt=run.config.dt, tolerance=run.config.tolerance, backend=run.config.backend)
+    check_needs(given, values)
+
+
+def _check_cost(plan: SweepPlan, max_cpu_s: float | None, note: str = "") -> None:
+    if max_cpu_s is not None:
+        from ..cost import check_cost
+        from ..ensemble import EnsembleSetup
+        s = plan.settings
+        setup = EnsembleSetup(plan.params, s.variant, s.elements_per_span, s.timeline(), s.engine, s.config)
+        check_cost(setup, plan.n_instances, note=note, limit_s=max_cpu_s)
 
 
 def prepare_plan(plan) -> SweepPlan:
