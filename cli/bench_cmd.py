@@ -7,7 +7,7 @@ import typer
 
 from pantotaichi.config import BACKENDS
 
-from .common import PARAMS, err_console, guarded, load_params, print_json
+from .common import PARAMS, YES, err_console, guarded, load_params, print_json
 
 
 @guarded
@@ -27,17 +27,16 @@ def bench(
     repeat: int = typer.Option(1, help="runs of each Taichi layout per N, alternating (medians)"),
     params_spec: Optional[str] = PARAMS,
     json_out: bool = typer.Option(False, "--json", help="print a list of JSON records"),
+    yes: bool = YES,
 ):
     """Throughput (instance-seconds per wall-second) vs the reference and numpy paths."""
     from pantotaichi.bench import DEFAULT_SIZES, run_benchmark
-    if dt <= 0 or duration <= 0 or reference_window <= 0:
-        raise ValueError("dt, duration and reference-window must be > 0")
-    if repeat < 1:
-        raise ValueError(f"repeat must be >= 1, got {repeat}")
+    from pantotaichi.cost import GUARD_CPU_S
     recs = run_benchmark(tuple(sizes) if sizes else DEFAULT_SIZES, dt=dt, duration=duration, backend=backend,
                          precision=precision, numpy_max_n=numpy_max_n, params=load_params(params_spec).params,
                          reference_duration=reference_window, reference_full=reference_full, peak=peak,
-                         lanes=lanes, repeat=repeat, log=lambda m: err_console.print(m, highlight=False))
+                         lanes=lanes, repeat=repeat, log=lambda m: err_console.print(m, highlight=False),
+                         max_cpu_s=None if yes else GUARD_CPU_S)
     if json_out:
         print_json(recs)
         return

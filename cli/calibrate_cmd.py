@@ -15,7 +15,7 @@ import typer
 
 from pantotaichi.config import BACKENDS, DEFAULT_CHUNK_SIZE, PRECISIONS
 
-from .common import err_console, guarded, print_json
+from .common import YES, check_options, err_console, guarded, print_json
 
 
 def _log(msg: str) -> None:
@@ -38,6 +38,16 @@ def _run(setup, show: bool):
 
         return run_calibration(setup, progress=tick, log=lambda m: bar.console.print(
             m, markup=False, highlight=False, soft_wrap=True))
+
+
+def _check_cost(setup, yes: bool) -> None:
+    """The cost guard on what the scan alone runs: every scan point on every case's seeds."""
+    from pantotaichi.cost import check_total, estimate
+    from pantotaichi.ensemble import EnsembleSetup
+    config = setup.engine_config()
+    check_total([estimate(EnsembleSetup(setup.start.params, setup.variant, setup.elements_per_span, case.timeline,
+                                        setup.engine, config), setup.n_scan * len(case.seed_pairs(setup.n_seeds)))
+                 for case in setup.targets.cases], yes)
 
 
 def _range_text(rng: dict, unit: str) -> str:
@@ -74,6 +84,7 @@ def _print_summary(result, files) -> None:
 
 @guarded
 def calibrate(
+    ctx: typer.Context,
     targets: Path = typer.Argument(..., help="measured statistics: a TOML targets file (docs/calibration.md)"),
     *,
     free: List[str] = typer.Option([], "--free", metavar="NAME=LO:HI[:log]",
@@ -107,11 +118,17 @@ def calibrate(
                                                            "candidates.csv and profile.png into this directory"),
     json_out: bool = typer.Option(False, "--json", help="print the result as JSON on stdout"),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="progress bar on stderr"),
+    yes: bool = YES,
 ):
     """Calibrate free parameters against measured line-test statistics (scan, refinement, profiles)."""
     from pantotaichi.calibration import CalibrationSetup, check_out_dir, load_targets, parse_free_list, write_outputs
+    from pantotaichi.calibration.outputs import FILES
     from pantotaichi.config import EngineConfig
+    from pantotaichi.io.paths import Output, check_outputs
     from pantotaichi.params import load
+    from .common import param_inputs
+    check_options(ctx)
+    check_outputs([Output("--out", out, True, FILES)], [("TARGETS", targets)] + param_inputs(params))
     tg = load_targets(targets)
     setup = CalibrationSetup(
         tg, parse_free_list(free or tg.free), load(params), n_seeds=seeds, objective=objective, n_scan=n_scan,
@@ -120,6 +137,7 @@ def calibrate(
         config=EngineConfig(dt=dt, precision=precision, backend=backend, chunk_size=chunk_size),
         variant=variant, elements_per_span=elements_per_span)
     setup.validate()
+    _check_cost(setup, yes)
     if out is not None:
         check_out_dir(out)
     result = _run(setup, progress)

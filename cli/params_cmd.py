@@ -20,8 +20,10 @@ def params(
     out: Optional[Path] = typer.Option(None, "--out", help="write the parameter file (TOML) here"),
 ):
     """Print the effective parameters (preset or file) with units, valid ranges and sources."""
+    from pantotaichi.io.paths import Output, check_outputs
     from pantotaichi.params import describe, preset_names, record, to_toml
     from pantotaichi.sweep.sinks import AtomicFile
+    check_outputs([Output("--out", out)])    # rewriting the --params file itself is allowed: it was read first
     eff = load_params(params_spec)
     if out is not None:
         f = AtomicFile(out)

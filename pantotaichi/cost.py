@@ -82,12 +82,21 @@ def check_cost(setup, n_instances: int, yes: bool = False, *, note: str = "",
                limit_s: float = GUARD_CPU_S) -> CostEstimate:
     """The estimate; a one-line ``ValueError`` naming it when it is above ``limit_s`` (and the
     user did not say ``yes``). ``note`` goes in front of the message (what chose the step)."""
-    cost = estimate(setup, n_instances)
-    if not yes and not cost.cpu_s <= limit_s:
-        raise ValueError(f"{note}estimated cost {cost.describe()} is above the guard of "
+    return check_total([estimate(setup, n_instances)], yes, note=note, limit_s=limit_s)
+
+
+def check_total(estimates, yes: bool = False, *, note: str = "", limit_s: float = GUARD_CPU_S) -> CostEstimate:
+    """:func:`check_cost` for several ensembles (e.g. the cases of a calibration) together: the
+    largest estimate describes them, the sum is judged."""
+    estimates = list(estimates)
+    total = sum(e.cpu_s for e in estimates)
+    worst = max(estimates, key=lambda e: e.cpu_s)
+    if not yes and not total <= limit_s:
+        more = f" and {len(estimates) - 1} more ensembles, {_duration(total)} in all" if len(estimates) > 1 else ""
+        raise ValueError(f"{note}estimated cost {worst.describe()}{more} is above the guard of "
                          f"{limit_s / 3600:g} CPU-hour; check --dt, --tolerance, --t-end and the number of "
                          f"instances, or pass --yes to run it")
-    return cost
+    return worst
 
 
 def _duration(cpu_s: float) -> str:

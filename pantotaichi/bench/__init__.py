@@ -29,7 +29,7 @@ from ..config import EngineConfig, ReferenceConfig
 from ..engines import simulate
 from ..engines.taichi_engine import init_backend, layout_lanes
 from ..model import InstanceSpec, Timeline, build_model
-from ..params import KMH, params_hash
+from ..params import KMH, Range, params_hash
 from .flops import flops_per_instance_step
 from .peak import measured_peak
 
@@ -41,7 +41,7 @@ def _model(n: int, duration: float, elements_per_span: int = 4, params=None):
     """N adverse instances on the full 5 s line (130 beam dofs), simulated for ``duration``."""
     specs = [InstanceSpec(speed=120 * KMH, scenario="adverse", friction_seed=2026 + i) for i in range(n)]
     full = build_model(specs, params, elements_per_span=elements_per_span, timeline=Timeline())
-    return replace(full, timeline=Timeline(t_end=3.0 + duration, window_start=3.0, start="static"))
+    return replace(full, timeline=_timeline(duration))
 
 
 def _throughput(model, engine, config):
@@ -89,12 +89,18 @@ def reference_rates(window: float, full: bool, params=None) -> dict:
 def run_benchmark(sizes=DEFAULT_SIZES, *, dt: float = 1e-4, duration: float = 0.5, numpy_duration: float = 0.05,
                   reference_duration: float = 0.2, backend: str = "cpu", precision: str = "f64",
                   numpy_max_n: int = 1024, log=None, params=None, reference_full: bool = True,
-                  peak: bool = True, lanes: int = 8, repeat: int = 1) -> list:
+                  peak: bool = True, lanes: int = 8, repeat: int = 1, max_cpu_s: float | None = None) -> list:
     """Benchmark records, one per ensemble size (see module docstring); every setting after
-    ``sizes`` is keyword-only."""
+    ``sizes`` is keyword-only. Every setting is checked before the first measurement;
+    ``max_cpu_s``: refuse a benchmark estimated above it (:mod:`pantotaichi.cost`; None: no guard)."""
     log = log or (lambda msg: None)
     cfg = EngineConfig(dt=dt, backend=backend, precision=precision, snapshot_every=0, steps_per_launch=5000,
                        lanes=lanes)
+    runs = dict(taichi=duration, numpy=numpy_duration, reference=reference_duration)
+    _check_settings(tuple(sizes), cfg, runs, numpy_max_n, repeat)
+    if max_cpu_s is not None:
+        _check_cost(tuple(sizes), cfg, dict(runs, reference_full=FULL_RUN if reference_full else None),
+                    numpy_max_n, repeat, max_cpu_s)
     log("reference path (one instance)" + (f", {reference_duration:g} s window and the full 2 s run"
                                            if reference_full else ""))
     ref = reference_rates(reference_duration, reference_full, params)
@@ -122,6 +128,43 @@ def run_benchmark(sizes=DEFAULT_SIZES, *, dt: float = 1e-4, duration: float = 0.
             rec["speedup_vs_reference_full"] = rate / ref["reference_full_instance_seconds_per_second"]
         records.append(rec)
     return records
+
+
+def _timeline(duration: float) -> Timeline:
+    return Timeline(t_end=3.0 + duration, window_start=3.0, start="static")
+
+
+def _check_settings(sizes: tuple, cfg: EngineConfig, runs: dict, numpy_max_n: int, repeat: int) -> None:
+    """One-line ``ValueError`` for a bad benchmark setting, before anything is measured."""
+    from ..engines.common import step_plan
+    from ..inputs import check_field
+    from ..params.groups import POSITIVE
+    if not sizes:
+        raise ValueError("name at least one ensemble size (--n)")
+    for n in sizes:
+        check_field("--n", n, {"range": Range(1, 2**31 - 1), "integer": True})
+    for name, seconds in runs.items():
+        check_field(f"{name} duration", seconds, {"range": POSITIVE, "unit": "s"})
+        step_plan(_timeline(seconds), cfg.dt)           # dt divides the output interval
+    check_field("--numpy-max-n", numpy_max_n, {"range": Range(0, None), "integer": True})
+    check_field("--repeat", repeat, {"range": Range(1, 1000), "integer": True})
+
+
+def _check_cost(sizes: tuple, cfg: EngineConfig, runs: dict, numpy_max_n: int, repeat: int, limit: float) -> None:
+    """The cost guard over every measurement: both layouts × ``repeat`` per N, numpy, reference."""
+    from ..cost import check_total, estimate
+    from ..ensemble import EnsembleSetup
+
+    def est(engine, seconds, n, layout="auto"):
+        return estimate(EnsembleSetup(engine=engine, timeline=_timeline(seconds),
+                                      config=replace(cfg, layout=layout) if engine == "taichi" else
+                                      EngineConfig(dt=cfg.dt)), n)
+    parts = [est("reference", s, 1) for s in (runs["reference"], runs["reference_full"]) if s]
+    for n in sizes:
+        parts += [est("taichi", runs["taichi"], n * repeat, layout) for layout in ("scalar", "lanes")]
+        if n <= numpy_max_n:
+            parts.append(est("numpy", runs["numpy"], n))
+    check_total(parts, limit_s=limit)
 
 
 def _flop_rates(model, rate: float, dt: float, machine: dict) -> dict:

@@ -40,9 +40,16 @@ class Range:
 
     def describe(self, scale: float = 1.0) -> str:
         """``(0, 400]``-style text; ``scale`` converts to the unit shown (e.g. 1/KMH)."""
-        lo = "−∞" if self.lo is None else f"{self.lo * scale:g}"
-        hi = "∞" if self.hi is None else f"{self.hi * scale:g}"
+        lo = "−∞" if self.lo is None else _shown(self.lo, scale)
+        hi = "∞" if self.hi is None else _shown(self.hi, scale)
         return f"{'(' if self.lo_open or self.lo is None else '['}{lo}, {hi}{')' if self.hi_open or self.hi is None else ']'}"
+
+
+def _shown(value, scale: float) -> str:
+    """A bound as text: whole-number bounds in full (seeds: 4294967295), others as %g."""
+    if isinstance(value, int) and scale == 1.0:
+        return str(value)
+    return f"{value * scale:g}"
 
 
 POSITIVE = Range(0.0, None, lo_open=True)
