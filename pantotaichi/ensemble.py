@@ -61,8 +61,8 @@ class EnsembleSetup:
         check_fields(self)
         self.timeline.validate()
         if self.engine != "reference" and not self.config.auto_dt:
-            from .engines.common import step_plan
-            step_plan(self.timeline, self.config.dt)    # dt divides the output interval: before any build
+            from .engines.common import check_step
+            check_step(self.timeline, self.config.dt)    # dt divides the output interval: before any build
 
     @classmethod
     def for_model(cls, model, engine: str = "taichi", config: EngineConfig | None = None) -> "EnsembleSetup":

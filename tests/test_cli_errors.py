@@ -142,7 +142,7 @@ def test_unwritable_output_checked_before_running(tmp_path, monkeypatch):
                                       "--json-out", str(tmp_path / "missing" / "r.json")])
     assert result.exit_code == 2
     assert result.stderr.strip().splitlines() == [
-        f"error: cannot write {tmp_path / 'missing' / 'r.json'}: directory {tmp_path / 'missing'} does not exist"]
+        f"error: --json-out {tmp_path / 'missing' / 'r.json'}: directory {tmp_path / 'missing'} does not exist"]
     assert os.listdir(out) == []   # the CSV opened first was removed again
 
 

@@ -136,7 +136,7 @@ def _timeline(duration: float) -> Timeline:
 
 def _check_settings(sizes: tuple, cfg: EngineConfig, runs: dict, numpy_max_n: int, repeat: int) -> None:
     """One-line ``ValueError`` for a bad benchmark setting, before anything is measured."""
-    from ..engines.common import step_plan
+    from ..engines.common import check_step
     from ..inputs import check_field
     from ..params.groups import POSITIVE
     if not sizes:
@@ -145,7 +145,7 @@ def _check_settings(sizes: tuple, cfg: EngineConfig, runs: dict, numpy_max_n: in
         check_field("--n", n, {"range": Range(1, 2**31 - 1), "integer": True})
     for name, seconds in runs.items():
         check_field(f"{name} duration", seconds, {"range": POSITIVE, "unit": "s"})
-        step_plan(_timeline(seconds), cfg.dt)           # dt divides the output interval
+        check_step(_timeline(seconds), cfg.dt)           # dt divides the output interval
     check_field("--numpy-max-n", numpy_max_n, {"range": Range(0, None), "integer": True})
     check_field("--repeat", repeat, {"range": Range(1, 1000), "integer": True})
 

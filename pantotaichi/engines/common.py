@@ -25,8 +25,8 @@ class StepPlan:
         return self.t_start + step * self.dt
 
 
-def step_plan(timeline, dt: float) -> StepPlan:
-    """Check that dt divides the output interval and the run length; build the plan."""
+def check_step(timeline, dt: float) -> int:
+    """Steps per output sample; one-line ``ValueError`` unless dt [s] divides the output interval."""
     if not dt > 0:
         raise ValueError(f"dt must be > 0, got {dt}")
     interval = 1.0 / timeline.sample_rate
@@ -34,6 +34,12 @@ def step_plan(timeline, dt: float) -> StepPlan:
     rec_every = int(round(ratio))
     if rec_every < 1 or abs(ratio - rec_every) > 1e-9 * ratio:
         raise ValueError(f"dt = {dt:g} s must divide the output interval {interval:g} s")
+    return rec_every
+
+
+def step_plan(timeline, dt: float) -> StepPlan:
+    """Check that dt divides the output interval and the run length; build the plan."""
+    rec_every = check_step(timeline, dt)
     n_samples = timeline.n_samples
     return StepPlan(timeline.t_start, dt, (n_samples - 1) * rec_every, rec_every, n_samples)
 

@@ -80,7 +80,7 @@ def check_outputs(outputs, inputs=()) -> list:
 
 def _check_file(option: str, path: Path) -> Path:
     if path.is_dir():
-        raise OSError(f"{option} {path} is a folder; it needs a file path")
+        raise OSError(f"{option} {path} is a directory; it needs a file path")
     _check_parent(option, path)
     if path.exists() and not os.access(path, os.W_OK):
         raise OSError(f"{option} {path}: permission denied")
@@ -89,14 +89,14 @@ def _check_file(option: str, path: Path) -> Path:
 
 def _check_folder(out: Output, path: Path) -> list:
     if path.exists() and not path.is_dir():
-        raise OSError(f"{out.option} {path} is a file; it needs a folder (for {', '.join(out.files)})")
+        raise OSError(f"{out.option} {path} is a file; it needs a directory (for {', '.join(out.files)})")
     if not path.exists():
         _check_parent(out.option, path)
     else:
         _probe(out.option, path, path)
     for name in out.files:
         if (path / name).is_dir():
-            raise OSError(f"{out.option} {path}: {name} is a folder where a file is written")
+            raise OSError(f"{out.option} {path}: {name} is a directory where a file is written")
     return [path] + [path / name for name in out.files]
 
 
@@ -105,8 +105,8 @@ def _check_parent(option: str, path: Path) -> None:
     if not parent.is_dir():
         first = next((p for p in (parent, *parent.parents) if p.exists()), None)
         if first is not None and not first.is_dir():
-            raise OSError(f"{option} {path}: {first} is a file, not a folder")
-        raise OSError(f"{option} {path}: folder {parent} does not exist")
+            raise OSError(f"{option} {path}: {first} is a file, not a directory")
+        raise OSError(f"{option} {path}: directory {parent} does not exist")
     _probe(option, path, parent)
 
 
