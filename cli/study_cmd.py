@@ -96,7 +96,7 @@ def _fmt_idx(d: dict) -> str:
 
 @study_app.command("response")
 @guarded
-def response(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def response(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
              t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES):
     """Baseline vs adverse at 120 km/h: max/min/mean/std of the total force (Table 2)."""
     from pantotaichi.studies.response import run_response
@@ -109,7 +109,7 @@ def response(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, dt: 
 
 @study_app.command("convergence")
 @guarded
-def convergence(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def convergence(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
                 t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES):
     """4 vs 8 elements per span and dt vs dt/2 (Table 3)."""
     from pantotaichi.studies.response import run_convergence
@@ -120,7 +120,7 @@ def convergence(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, d
 
 @study_app.command("sensitivity")
 @guarded
-def sensitivity(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def sensitivity(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
                 t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES,
                 no_f0: bool = typer.Option(False, "--no-f0", help="leave out the F0 ±30 % check")):
     """One-factor-at-a-time l0, lk, kb, cb at ±10/20/30 % as one ensemble (§4.1)."""
@@ -135,7 +135,7 @@ def sensitivity(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, d
 
 @study_app.command("optimise")
 @guarded
-def optimise(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def optimise(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
              t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES,
              weights: str = typer.Option("W1", "--weights", help="W1 | W2 | W3 (Table 7)")):
     """Coordinate search over l0, lk, kb, cb (§4.2; Tables 4–5)."""
@@ -150,7 +150,7 @@ def optimise(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, dt: 
 
 @study_app.command("robustness")
 @guarded
-def robustness(ctx: typer.Context, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
+def robustness(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES, r: Optional[str] = R_OPT):
     """Friction seeds with +10 % ranking, weight sets, cross-condition (Tables 6–8)."""
     from pantotaichi.studies.objective import Weights

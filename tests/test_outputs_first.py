@@ -15,8 +15,6 @@ from pathlib import Path
 import pytest
 from cli_refusal import invoke, no_simulation, refused  # noqa: F401 (a fixture)
 
-from pantotaichi.io.paths import Output, check_outputs
-
 ROOT = Path(__file__).resolve().parents[1]
 TARGETS = str(ROOT / "examples" / "calibration" / "line_test.toml")
 NUMPY = ["--engine", "numpy"]
@@ -119,6 +117,7 @@ def test_run_default_recording_folder_is_checked_first():
 def test_overwrite_rules_of_check_outputs(tmp_path):
     """An existing file is replaced (atomically, when the command ends); an existing folder
     output is filled; a folder output's own files must not be folders."""
+    from pantotaichi.io.paths import Output, check_outputs
     (tmp_path / "old.csv").write_text("x\n")
     assert check_outputs([Output("--csv", tmp_path / "old.csv")]) == [(tmp_path / "old.csv").resolve()]
     (tmp_path / "rep").mkdir()
