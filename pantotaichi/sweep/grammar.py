@@ -35,6 +35,10 @@ surveyed line (``line.start_position``, docs/surveyed-line.md); each value is it
 on its own stretch, and the output rows name it in a column of that name."""
 
 
+MAX_AXIS_POINTS = 10**7
+"""Most points of one axis: its values are held in memory (the product of the axes is not)."""
+
+
 def is_shared(name: str) -> bool:
     """A shared-parameter axis (``group.field`` or a :data:`SHARED_ALIASES` name) rather than a
     per-instance one."""
@@ -67,8 +71,8 @@ def grid(name: str, start, stop, num) -> list:
         raise ValueError(f"{name}: a grid a:b:n needs numbers; give a list instead")
     a, b = parse_number(name, start, "float"), parse_number(name, stop, "float")
     n = parse_number(f"{name} (number of points)", num, "int")
-    if n < 1:
-        raise ValueError(f"{name}: a grid needs at least 1 point, got {n}")
+    if not 1 <= n <= MAX_AXIS_POINTS:
+        raise ValueError(f"{name}: a grid has 1 to {MAX_AXIS_POINTS:.0e} points, got {n}")
     return [parse_number(name, v, kind) for v in np.linspace(a, b, n)]
 
 
