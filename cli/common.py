@@ -8,8 +8,6 @@ import sys
 import typer
 from rich.console import Console
 
-from pantotaichi.io.jsondata import jsonable
-
 err_console = Console(stderr=True)
 
 PARAMS = typer.Option(None, "--params", metavar="FILE|PRESET",
@@ -78,4 +76,5 @@ def guarded(func):
 
 def print_json(obj) -> None:
     """Results on stdout as JSON (NaN becomes null)."""
+    from pantotaichi.io.jsondata import jsonable   # numpy: not on the path of --help
     sys.stdout.write(json.dumps(jsonable(obj), indent=2) + "\n")

@@ -12,7 +12,6 @@ from rich.table import Table
 from rich.text import Text
 
 from pantotaichi.config import BACKENDS, PRECISIONS
-from pantotaichi.indices import PRIMARY_KEYS
 from pantotaichi.params import KMH
 
 from .common import PARAMS, err_console, guarded, interrupt_exit_code, load_params, print_json
@@ -59,6 +58,7 @@ def build_specs(speeds_kmh, scenario, friction_seeds, height_seeds, design) -> l
 
 def print_indices(results, title: str) -> None:
     """Primary indices per instance (SPEC §4) as a table on stdout."""
+    from pantotaichi.indices import PRIMARY_KEYS
     t = Table(title=title)
     for col in ("key", "v [km/h]", "scenario", "status", "η_φ [deg]", "η_σ [N]", "η_U [%]", "mean F_Σ [N]"):
         t.add_column(Text(col), justify="right")   # Text: "[km/h]" is not rich markup
@@ -130,7 +130,6 @@ def run(
     from pantotaichi.config import EngineConfig, parse_dt
     from pantotaichi.ensemble import EnsembleSetup, prepare
     from pantotaichi.io.paths import check_writable
-    from pantotaichi.io.rerun_io import RerunLogger, parse_instances
     from pantotaichi.model import Timeline, build_model
     eff = load_params(params_spec)
     design = {k: v for k, v in dict(l0=l0, lk=lk, kb=kb, cb=cb, F0=F0).items() if v is not None}
@@ -138,7 +137,10 @@ def run(
     timeline = Timeline(t_end=t_end, window_start=window_start, start=start.value)
     timeline.validate()
     mode = Viewer.save.value if rrd is not None and viewer == Viewer.none else viewer.value
-    keys = parse_instances(log_instances, len(specs))
+    keys = None
+    if mode != Viewer.none.value or log_instances is not None:   # rerun takes ~0.5 s to import
+        from pantotaichi.io.rerun_io import parse_instances
+        keys = parse_instances(log_instances, len(specs))
     if deflection_every < 1:
         raise ValueError(f"--deflection-every must be ≥ 1, got {deflection_every}")
     for path in (mcap, rrd):   # fail before any simulation (and before any file is created)
@@ -154,7 +156,10 @@ def run(
         err_console.print(f"dt auto: {choice.dt:g} s (estimated largest index error {100 * choice.estimated_error:.3g} %, "
                           f"{choice.worst_index}; tolerance {100 * choice.tolerance:g} %)", markup=False, highlight=False,
                           soft_wrap=True)
-    logger = RerunLogger(model, mode, rrd_path=rrd, keys=keys, params=eff) if mode != "none" else None
+    logger = None
+    if mode != Viewer.none.value:
+        from pantotaichi.io.rerun_io import RerunLogger
+        logger = RerunLogger(model, mode, rrd_path=rrd, keys=keys, params=eff)
     results = _execute(run, model, mcap, logger, deflection_every, eff.label)
     _report(results, logger, mcap, json_out, eff, choice)
 

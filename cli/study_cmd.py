@@ -12,8 +12,6 @@ from typing import Optional
 
 import typer
 
-from pantotaichi.indices import PRIMARY_KEYS
-
 from .common import PARAMS, err_console, guarded, load_params, print_json
 
 study_app = typer.Typer(no_args_is_help=True, add_completion=False,
@@ -105,6 +103,7 @@ def sensitivity(engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] =
                 t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
                 no_f0: bool = typer.Option(False, "--no-f0", help="leave out the F0 ±30 % check")):
     """One-factor-at-a-time l0, lk, kb, cb at ±10/20/30 % as one ensemble (§4.1)."""
+    from pantotaichi.indices import PRIMARY_KEYS
     from pantotaichi.studies.sensitivity import run_sensitivity
     out = run_sensitivity(_config(engine, quick, dt, t_end, params_spec), include_f0=not no_f0)
     data = {k: v for k, v in out.items() if k != "cases"}

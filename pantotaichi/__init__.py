@@ -2,7 +2,11 @@
 
 Public surface: :func:`build_model`, :class:`InstanceSpec`, :class:`Timeline`,
 :class:`Parameters`, :func:`simulate`, :class:`Result`, the configs.
+
+The names are exported lazily (PEP 562 ``__getattr__``): importing a subpackage (the CLI's
+``--help``, ``pantotaichi.params``) does not load the model, scipy or Taichi.
 """
+import importlib as _importlib
 import os as _os
 
 # Taichi prints banners on stdout and looks for updates online: stdout carries results.
@@ -10,12 +14,27 @@ _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 _os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # effective only if numpy is not loaded yet
 
-from .config import EngineConfig, ReferenceConfig  # noqa: E402
-from .engines import ENGINES, simulate  # noqa: E402
-from .model import InstanceSpec, Model, Timeline, build_model  # noqa: E402
-from .params import Parameters  # noqa: E402
-from .result import Result  # noqa: E402
-
 __version__ = "0.1.0"
-__all__ = ["EngineConfig", "ReferenceConfig", "ENGINES", "simulate", "InstanceSpec", "Model", "Timeline",
-           "build_model", "Parameters", "Result", "__version__"]
+
+# public name -> the module that defines it
+_EXPORTS = {
+    "EngineConfig": ".config", "ReferenceConfig": ".config",
+    "ENGINES": ".engines", "simulate": ".engines",
+    "InstanceSpec": ".model", "Model": ".model", "Timeline": ".model", "build_model": ".model",
+    "Parameters": ".params", "Result": ".result",
+}
+__all__ = [*_EXPORTS, "__version__"]
+
+
+def __getattr__(name: str):
+    """Import the module of a public name on first use (and keep the name here)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(_importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -7,7 +7,6 @@ population standard deviation of F_Σ.
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import butter, sosfiltfilt
 
 PRIMARY_KEYS = ("eta_phi", "eta_sigma", "eta_U")
 """The paper's three indices (SPEC §4): η_φ [deg], η_σ [N], η_U [%] (the optimisation's objective)."""
@@ -76,6 +75,7 @@ def cross_correlation(x: np.ndarray, y: np.ndarray, fs: float, max_lag: float = 
 
 def lowpass(x: np.ndarray, fs: float, cutoff: float = 20.0) -> np.ndarray:
     """EN 50317-style low-pass: 4th-order Butterworth, zero phase, ``cutoff`` [Hz]."""
+    from scipy.signal import butter, sosfiltfilt   # here: scipy.signal takes ~1 s to import
     sos = butter(4, cutoff, fs=fs, output="sos")
     return sosfiltfilt(sos, x, axis=0)
 

@@ -4,9 +4,21 @@ execution through the ensemble runner (:mod:`.run`) and the outputs (:mod:`.sink
 
 Imports go one way: grammar ← checks ← plan; run ← sinks; none of them imports the CLI.
 """
-from .grammar import SWEEP_PARAMETERS, parse_axis
-from .plan import RunSettings, SweepPlan, load_sweep_file, make_plan
-from .run import SweepOutcome, run_sweep
+import importlib as _importlib
 
-__all__ = ["SWEEP_PARAMETERS", "RunSettings", "SweepOutcome", "SweepPlan", "load_sweep_file", "make_plan",
-           "parse_axis", "run_sweep"]
+# Exported lazily (PEP 562): ``pantotaichi params`` uses :mod:`.sinks` without loading the
+# ensemble runner, the model and scipy.
+_EXPORTS = {"SWEEP_PARAMETERS": ".grammar", "parse_axis": ".grammar",
+            "RunSettings": ".plan", "SweepPlan": ".plan", "load_sweep_file": ".plan", "make_plan": ".plan",
+            "SweepOutcome": ".run", "run_sweep": ".run"}
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    """Import the module of a public name on first use."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(_importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
