@@ -62,5 +62,7 @@ def simulate(model, engine: str = "taichi", config=None, *, extended: bool = Fal
     if engine == "numpy":
         from .numpy_engine import simulate_numpy
         return simulate_numpy(model, config, extended=extended, progress=progress, on_chunk=on_chunk, plan=plan)
+    from .taichi_debuginfo import install
     from .taichi_engine import simulate_taichi
+    install()        # short source positions: the warm kernel build takes ~0.6 s less (docs/benchmarks.md)
     return simulate_taichi(model, config, extended=extended, progress=progress, on_chunk=on_chunk, plan=plan)

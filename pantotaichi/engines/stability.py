@@ -11,11 +11,19 @@ ensemble — and find the largest h with spectral radius ρ(∂Φ_h/∂y) ≤ 1 
 Radii and limits are remembered in a bounded least-recently-used cache (:data:`CACHE_SIZE`)
 keyed by :func:`instance_key` — the parameter hash and a digest of everything the
 instance's step map depends on — so a result never depends on what was checked before.
+Behind it a bounded folder on disk (:class:`_DiskStore`, :data:`DISK_CACHE_SIZE` files) keeps
+them for later processes, keyed the same way plus a digest of the code the step map runs:
+a warm ``reproduce`` skips ~14 s of CPU of eigenvalues (docs/benchmarks.md). The check only
+decides whether a run starts; no number of a result comes from either cache.
 """
 from __future__ import annotations
 
+import contextlib
+import functools
 import hashlib
+import os
 from collections import OrderedDict
+from pathlib import Path
 
 import numpy as np
 
@@ -25,19 +33,108 @@ from ..params.files import params_hash
 from .numpy_engine import BeamSolver, imex_step
 
 
-class _BoundedCache:
-    """Least-recently-used memory of at most ``maxsize`` results (the spectral radii and
-    limits below: a few floats each, ~2 s of bisection or ~0.05 s of eigenvalues apiece)."""
+CACHE_DIR_ENV = "PANTOTAICHI_CACHE_DIR"
+"""Environment variable: the folder of pantotaichi's on-disk caches (default
+``$XDG_CACHE_HOME/pantotaichi``, else ``~/.cache/pantotaichi``); ``off`` keeps them in memory."""
+DISK_CACHE_SIZE = 4096
+"""Files the stability store keeps (~40 bytes each); the oldest go first beyond it."""
+
+
+@functools.lru_cache(maxsize=1)
+def _code_digest() -> str:
+    """Digest of the code the linearised step map runs (the model layer, the numpy engine's
+    step, this module) and of numpy's version (its LAPACK gives the eigenvalues): an edit
+    is a new store, so a stored radius is always the one this code computes."""
+    package = Path(__file__).resolve().parent.parent
+    files = sorted((package / "model").glob("*.py")) + [package / "engines" / "numpy_engine.py", Path(__file__)]
+    h = hashlib.sha256(np.__version__.encode())
+    for f in files:
+        h.update(f"{f.parent.name}/{f.name}".encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def cache_folder() -> Path | None:
+    """The folder of the on-disk caches (:data:`CACHE_DIR_ENV`), None when they are off."""
+    value = os.environ.get(CACHE_DIR_ENV, "").strip()
+    if value.lower() == "off":
+        return None
+    if value:
+        return Path(value)
+    base = os.environ.get("XDG_CACHE_HOME", "").strip()
+    return (Path(base) if base else Path.home() / ".cache") / "pantotaichi"
+
+
+class _DiskStore:
+    """Floats by key, one small file each (``float.hex``, exact), in
+    ``cache_folder()/stability-<code digest>/``; at most ``maxsize`` files (the oldest removed
+    first). Writes are atomic (a temporary file moved into place), so concurrent processes (a
+    Dask worker per core, parallel sweeps) share it safely; any OS error leaves the value
+    uncached (a read-only home still runs). Reading a value touches its file, so the
+    least recently used go first."""
 
     def __init__(self, maxsize: int):
-        self.maxsize, self._data = int(maxsize), OrderedDict()
+        self.maxsize = int(maxsize)
+
+    def _path(self, key) -> Path | None:
+        folder = cache_folder()
+        if folder is None:
+            return None
+        name = hashlib.sha256(repr(key).encode()).hexdigest()[:32]
+        return folder / f"stability-{_code_digest()}" / name
+
+    def get(self, key) -> float | None:
+        path = self._path(key)
+        if path is None:
+            return None
+        try:
+            value = float.fromhex(path.read_text().strip())
+        except (OSError, ValueError):
+            return None
+        with contextlib.suppress(OSError):
+            os.utime(path)        # used now: the pruning removes the least recently used
+        return value
+
+    def put(self, key, value: float) -> None:
+        path = self._path(key)
+        if path is None:
+            return
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(f".{path.name}.{os.getpid()}")
+            tmp.write_text(float(value).hex() + "\n")
+            os.replace(tmp, path)
+            self._prune(path.parent)
+        except OSError:
+            pass
+
+    def _prune(self, folder: Path) -> None:
+        entries = [e for e in os.scandir(folder) if e.is_file() and not e.name.startswith(".")]
+        if len(entries) <= self.maxsize:
+            return
+        entries.sort(key=lambda e: e.stat().st_mtime)
+        for e in entries[: len(entries) - self.maxsize]:
+            with contextlib.suppress(OSError):
+                os.remove(e.path)
+
+
+class _BoundedCache:
+    """Least-recently-used memory of at most ``maxsize`` results (the spectral radii and
+    limits below: a few floats each, ~2 s of bisection or ~0.05–1.2 s of eigenvalues apiece,
+    by line length), in front of an optional on-disk ``store``."""
+
+    def __init__(self, maxsize: int, store: _DiskStore | None = None):
+        self.maxsize, self._data, self.store = int(maxsize), OrderedDict(), store
 
     def get(self, key, compute):
-        """The value of ``key``, from ``compute()`` the first time (or after it was evicted)."""
+        """The value of ``key``: from memory, else from the store, else ``compute()`` (kept in both)."""
         if key in self._data:
             self._data.move_to_end(key)
             return self._data[key]
-        value = compute()
+        value = self.store.get(key) if self.store is not None else None
+        if value is None:
+            value = compute()
+            if self.store is not None:
+                self.store.put(key, value)
         self._data[key] = value
         if len(self._data) > self.maxsize:
             self._data.popitem(last=False)
@@ -52,7 +149,7 @@ class _BoundedCache:
 
 CACHE_SIZE = 1024
 """Results remembered per process (a sweep's chunks re-check the same extreme instances)."""
-_CACHE = _BoundedCache(CACHE_SIZE)
+_CACHE = _BoundedCache(CACHE_SIZE, _DiskStore(DISK_CACHE_SIZE))
 
 
 def amplification_matrix(model, dt: float, instance: int = 0, eps: float = 1e-7) -> np.ndarray:

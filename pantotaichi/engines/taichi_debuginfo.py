@@ -1,0 +1,51 @@
+"""Cheaper source positions for Taichi's kernel IR (startup, issue 16 item 4).
+
+Every process turns the kernels' Python AST into Taichi IR before it can look the compiled
+kernel up in the offline cache (the cache key is a hash of that IR). Taichi 1.7 attaches a
+source position to every IR node (``ASTTransformerContext.get_pos_info``): the file, the
+line, and the line's code re-wrapped with ``textwrap`` together with a ``^^^`` marker under
+the node's columns. That wrapping is most of the transform: for the scalar ``advance`` kernel
+0.96 s of CPU out of 1.6 s of the first launch of a warm ``pantotaichi run`` (0.35 s without
+any position; measured with Taichi 1.7.4, docs/benchmarks.md "Startup").
+
+:func:`install` replaces it by the file, the line number and the line's code, without the
+marker: a kernel error still names the place, and the text only enters error messages
+(the IR and so the cache key and the compiled code do not contain it: a warm cache still
+hits, every result is bitwise the same). Set ``PANTOTAICHI_TAICHI_POSITIONS=full`` to keep
+Taichi's own positions (a kernel developer reading a compile error).
+"""
+from __future__ import annotations
+
+import os
+
+POSITIONS_ENV = "PANTOTAICHI_TAICHI_POSITIONS"
+"""Environment variable: ``full`` keeps Taichi's own source positions (with the ``^`` marker)."""
+PATCHED_VERSIONS = ((1, 7),)
+"""Taichi versions whose ``get_pos_info`` this module knows (major, minor)."""
+
+_installed = False
+
+
+def _short_pos_info(self, node) -> str:
+    """``File "...", line N, in kernel:`` and the line's code (Taichi's message without the marker)."""
+    line = self.src[node.lineno - 1] if 0 < node.lineno <= len(self.src) else ""
+    return f'File "{self.file}", line {node.lineno + self.lineno_offset}, in {self.func.func.__name__}:\n{line}\n'
+
+
+def install() -> bool:
+    """Use the short positions in this process (once; before the first kernel is built).
+    Returns whether they are in use (False for another Taichi version or with
+    ``PANTOTAICHI_TAICHI_POSITIONS=full``)."""
+    global _installed
+    if _installed:
+        return True
+    if os.environ.get(POSITIONS_ENV, "").strip().lower() == "full":
+        return False
+    import taichi as ti
+    from taichi.lang.ast import ast_transformer_utils as utils
+    context = getattr(utils, "ASTTransformerContext", None)
+    if tuple(ti.__version__[:2]) not in PATCHED_VERSIONS or not hasattr(context, "get_pos_info"):
+        return False
+    context.get_pos_info = _short_pos_info
+    _installed = True
+    return True
