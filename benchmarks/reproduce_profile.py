@@ -10,7 +10,9 @@ Runs :func:`pantotaichi.studies.reproduce.reproduce` once and attributes every
   (``meta["compile_s"]``);
 * ``build_s``: model builds (``ensemble.build_model``), ``stab_s``: stability checks;
 * ``python_s``: the rest of the step (specs, results, indices, analysis);
-* ``figures``: :func:`~pantotaichi.studies.reproduce.make_figures` (and the report);
+* ``figures+report``: the summary, the wait for the figure worker
+  (``schedule.Figures.collect``: the figures it had not drawn yet when the studies ended) and
+  the report;
 * ``startup``: imports and ``ti.init`` before the first study.
 
 Wall and process CPU seconds are both given (CPU counts Taichi's worker threads too), and
@@ -42,6 +44,7 @@ class Profile:
     def __init__(self):
         self.step = "startup"
         self.rows = defaultdict(lambda: defaultdict(float))
+        self.launches = []
 
     def add(self, key: str, wall: float = 0.0, cpu: float = 0.0, step: str | None = None) -> None:
         row = self.rows[step or self.step]
@@ -83,12 +86,17 @@ def instrument(prof: Profile) -> None:
         prof.add("kernel", meta.get("wall_s", 0.0), meta.get("cpu_s", 0.0))
         prof.add("load", meta.get("compile_s", 0.0), 0.0)
         prof.count("lanes_" + str(meta.get("lanes", "?")), 1)
+        prof.launches.append({"step": prof.step, "n": model.n_instances, "t_end": model.timeline.t_end,
+                              "n_dof": int(model.line.n_dof), "lanes": meta.get("lanes"),
+                              "wall_s": round(w1 - w, 3), "cpu_s": round(c1 - c, 3),
+                              "kernel_cpu_s": round(meta.get("cpu_s", 0.0), 3)})
         return results
 
     engines.simulate = counted_simulate
     ensemble.build_model = _timed_wrapper(prof, "build", ensemble.build_model)
     stability.check_time_step = _timed_wrapper(prof, "stab", stability.check_time_step)
-    rp.make_figures = _timed_wrapper(prof, "figures_only", rp.make_figures)
+    from pantotaichi.studies.schedule import Figures
+    Figures.collect = _timed_wrapper(prof, "figures_wait", Figures.collect)
 
     timed = rp._timed
 
@@ -164,7 +172,7 @@ def main(argv=None) -> int:
     rest["python_wall"] = rest["total_wall"]
     rows = [r for r in rows if r["step"] != "figures+report"] + [{**{"inst_s": 0.0, "launches": 0}, **rest}]
     total = {"wall_s": round(w1 - T0_WALL, 3), "cpu_s": round(c1 - T0_CPU, 3)}
-    record = {"args": vars(args), "rows": rows, "total": total, "loadavg_start": load0,
+    record = {"args": vars(args), "rows": rows, "launches": prof.launches, "total": total, "loadavg_start": load0,
               "loadavg_end": os.getloadavg(), "cpus": os.cpu_count(),
               "layout_env": os.environ.get("PANTOTAICHI_LAYOUT", "auto")}
     print(markdown(rows))

@@ -181,10 +181,11 @@ def iter_ensemble(setup, models: Iterable, *, progress: Optional[Callable] = Non
         yield keys, model, results
 
 
-def run_ensemble(setup, specs: Iterable, **kw) -> list:
-    """Results of every instance of ``specs``, in order (chunked, on one line)."""
+def run_ensemble(setup, specs: Iterable, *, n_spans: Optional[int] = None, **kw) -> list:
+    """Results of every instance of ``specs``, in order (chunked, on one line: of ``n_spans``
+    spans, by default the one ``specs`` need)."""
     out = []
-    for _, _, results in iter_ensemble(setup, built_chunks(setup, specs), **kw):
+    for _, _, results in iter_ensemble(setup, built_chunks(setup, specs, n_spans), **kw):
         out.extend(results)
     return out
 

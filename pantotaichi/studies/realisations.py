@@ -28,6 +28,7 @@ from ..indices import FORCE_KEYS as FORCE_STATS, PRIMARY_KEYS
 from .objective import improvement_pct
 from .robustness import CONDITIONS, weights_table
 from .runner import StudyConfig, design_from_r, indices_of, run_specs, spec
+from .schedule import Plan, grouped, run_plan
 from .sensitivity import analyse, change_pct, sensitivity_cases
 
 SEED_STEP = 91                       # the paper's Table 6 seed spacing (2026, 2117, …)
@@ -84,40 +85,79 @@ def scalars(result, window_start: float) -> dict:
     return {**indices_of([result])[0], **derived(result, window_start)}
 
 
+def response_plan(cfgs: list) -> Plan:
+    """:func:`response_over` as a :class:`~.schedule.Plan` (its results shared: Table 3, the
+    spare length, Table 6 and Table 8 repeat some of its instances)."""
+    groups = [[spec(c, scenario="baseline"), spec(c, scenario="adverse"), spec(c, scenario="friction")] for c in cfgs]
+    ws = cfgs[0].timeline.window_start
+
+    def finish(grouped_results):
+        out = []
+        for c, res in zip(cfgs, grouped_results):
+            table = {name: {k: float(r.indices[k]) for k in FORCE_STATS + PRIMARY_KEYS} for name, r in
+                     zip(("baseline", "adverse"), res)}
+            b, a = table["baseline"], table["adverse"]
+            table["change_pct"] = {k: change_pct(a[k], b[k]) for k in FORCE_STATS}
+            out.append({"table2": table, "results": dict(zip(RESPONSE_ARMS, res)), "config": c.describe(),
+                        "scalars": {n: scalars(r, ws) for n, r in zip(RESPONSE_ARMS, res)}})
+        return out
+    return grouped(cfgs[0], groups, finish, share=True)
+
+
 def response_over(cfgs: list, progress=None) -> list:
     """Per realisation: the Table 2 case table (as ``response.run_response``), the results
     (baseline, adverse, friction-only) and their scalars. One launch for all."""
-    groups = [[spec(c, scenario="baseline"), spec(c, scenario="adverse"), spec(c, scenario="friction")] for c in cfgs]
-    ws = cfgs[0].timeline.window_start
-    out = []
-    for c, res in zip(cfgs, run_grouped(cfgs[0], groups, progress)):
-        table = {name: {k: float(r.indices[k]) for k in FORCE_STATS + PRIMARY_KEYS} for name, r in
-                 zip(("baseline", "adverse"), res)}
-        b, a = table["baseline"], table["adverse"]
-        table["change_pct"] = {k: change_pct(a[k], b[k]) for k in FORCE_STATS}
-        out.append({"table2": table, "results": dict(zip(RESPONSE_ARMS, res)), "config": c.describe(),
-                    "scalars": {n: scalars(r, ws) for n, r in zip(RESPONSE_ARMS, res)}})
-    return out
+    return run_plan(response_plan(cfgs), progress, run_specs)
+
+
+def validation_plan(cfgs: list) -> Plan:
+    """:func:`validation_over` as a :class:`~.schedule.Plan` (results shared, as Table 2's)."""
+    groups = [[spec(c, scenario="baseline", speed=VALIDATION_SPEED_KMH * KMH)] for c in cfgs]
+    return grouped(cfgs[0], groups, lambda res: [{k: float(r[0].indices[k]) for k in FORCE_STATS} for r in res],
+                   share=True)
 
 
 def validation_over(cfgs: list, progress=None) -> list:
     """Table 1 per realisation: the baseline scenario at 80 km/h on the study's protocol
     (static start, window from ``window_start``), min/max/mean/std of F_Σ [N]. One launch."""
-    groups = [[spec(c, scenario="baseline", speed=VALIDATION_SPEED_KMH * KMH)] for c in cfgs]
-    return [{k: float(res[0].indices[k]) for k in FORCE_STATS} for res in run_grouped(cfgs[0], groups, progress)]
+    return run_plan(validation_plan(cfgs), progress, run_specs)
+
+
+def sensitivity_plan(cfgs: list) -> Plan:
+    """:func:`sensitivity_over` as a :class:`~.schedule.Plan`."""
+    cases = [sensitivity_cases(c) for c in cfgs]
+
+    def finish(results):
+        out = []
+        for c, cs, res in zip(cfgs, cases, results):
+            s = analyse(cs, indices_of(res))
+            s["config"] = c.describe()
+            s["n_instances"] = len(cs)
+            out.append(s)
+        return out
+    return grouped(cfgs[0], [[x["spec"] for x in cs] for cs in cases], finish)
 
 
 def sensitivity_over(cfgs: list, progress=None) -> list:
     """§4.1 per realisation (``sensitivity.analyse`` of its 31 cases), all in one launch."""
-    cases = [sensitivity_cases(c) for c in cfgs]
-    results = run_grouped(cfgs[0], [[x["spec"] for x in cs] for cs in cases], progress)
-    out = []
-    for c, cs, res in zip(cfgs, cases, results):
-        s = analyse(cs, indices_of(res))
-        s["config"] = c.describe()
-        s["n_instances"] = len(cs)
-        out.append(s)
-    return out
+    return run_plan(sensitivity_plan(cfgs), progress, run_specs)
+
+
+def optimised_plan(cfgs: list, r_opt, reference: tuple, base_results=None) -> Plan:
+    """:func:`optimised_over` as a :class:`~.schedule.Plan`."""
+    opt = design_from_r(r_opt, cfgs[0].params)
+    groups = []
+    for k, c in enumerate(cfgs):
+        need_base = k > 0 and base_results is None
+        groups.append([] if k == 0 else ([spec(c)] if need_base else []) + [spec(c, opt)])
+
+    def finish(runs):
+        out = [reference]
+        for k in range(1, len(cfgs)):
+            before = runs[k][0] if base_results is None else base_results[k]
+            out.append((before, runs[k][-1]))
+        return out
+    return grouped(cfgs[0], groups, finish)
 
 
 def optimised_over(cfgs: list, r_opt, reference: tuple, base_results=None, progress=None) -> list:
@@ -127,21 +167,11 @@ def optimised_over(cfgs: list, r_opt, reference: tuple, base_results=None, progr
     ``base_results``: per realisation, a result of ``spec(cfg_k)`` already run (the adverse
     arm of Table 2 when the study scenario is adverse), reused as "before". One launch for
     the rest."""
-    opt = design_from_r(r_opt, cfgs[0].params)
-    groups = []
-    for k, c in enumerate(cfgs):
-        need_base = k > 0 and base_results is None
-        groups.append([] if k == 0 else ([spec(c)] if need_base else []) + [spec(c, opt)])
-    runs = run_grouped(cfgs[0], groups, progress)
-    out = [reference]
-    for k in range(1, len(cfgs)):
-        before = runs[k][0] if base_results is None else base_results[k]
-        out.append((before, runs[k][-1]))
-    return out
+    return run_plan(optimised_plan(cfgs, r_opt, reference, base_results), progress, run_specs)
 
 
-def cross_over(cfgs: list, r_opt, conditions=CONDITIONS, progress=None) -> list:
-    """Table 8 per realisation (as ``robustness.run_cross_condition``), one launch for all."""
+def cross_plan(cfgs: list, r_opt, conditions=CONDITIONS) -> Plan:
+    """:func:`cross_over` as a :class:`~.schedule.Plan`."""
     opt = design_from_r(r_opt, cfgs[0].params)
     groups = []
     for c in cfgs:
@@ -149,13 +179,21 @@ def cross_over(cfgs: list, r_opt, conditions=CONDITIONS, progress=None) -> list:
         for scen, kmh in conditions.values():
             g += [spec(c, scenario=scen, speed=kmh * KMH), spec(c, opt, scenario=scen, speed=kmh * KMH)]
         groups.append(g)
-    out = []
-    for res in run_grouped(cfgs[0], groups, progress):
-        ind = indices_of(res)
-        out.append({name: {k: {"before": ind[2 * i][k], "after": ind[2 * i + 1][k],
-                               "change_pct": change_pct(ind[2 * i + 1][k], ind[2 * i][k])} for k in PRIMARY_KEYS}
-                    for i, name in enumerate(conditions)})
-    return out
+
+    def finish(results):
+        out = []
+        for res in results:
+            ind = indices_of(res)
+            out.append({name: {k: {"before": ind[2 * i][k], "after": ind[2 * i + 1][k],
+                                   "change_pct": change_pct(ind[2 * i + 1][k], ind[2 * i][k])} for k in PRIMARY_KEYS}
+                        for i, name in enumerate(conditions)})
+        return out
+    return grouped(cfgs[0], groups, finish)
+
+
+def cross_over(cfgs: list, r_opt, conditions=CONDITIONS, progress=None) -> list:
+    """Table 8 per realisation (as ``robustness.run_cross_condition``), one launch for all."""
+    return run_plan(cross_plan(cfgs, r_opt, conditions), progress, run_specs)
 
 
 def record(seeds: tuple, *, table1: dict, response: dict, sensitivity: dict, before: dict, after: dict,

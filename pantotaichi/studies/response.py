@@ -16,6 +16,7 @@ from dataclasses import replace
 
 from ..indices import FORCE_KEYS, PRIMARY_KEYS
 from .runner import StudyConfig, run_specs, spec
+from .schedule import Job, Plan, run_plan
 from .sensitivity import change_pct
 
 
@@ -32,16 +33,28 @@ def run_response(cfg: StudyConfig, progress=None) -> dict:
             "config": cfg.describe()}
 
 
-def run_convergence(cfg: StudyConfig, progress=None) -> dict:
-    """Table 3 rows (elements per span, dt [ms], η) and changes vs the finest run [%]."""
+def convergence_plan(cfg: StudyConfig) -> Plan:
+    """:func:`run_convergence` as a :class:`~.schedule.Plan`: one job per mesh and step."""
     dt = cfg.engine_config.dt
     cases = [(4, dt), (8, dt), (8, dt / 2)]
-    rows = []
+    jobs = {}
     for n_el, step in cases:
         c = cfg.with_(elements_per_span=n_el, engine_config=replace(cfg.engine_config, dt=step))
-        r = run_specs(c, [spec(c)], progress)[0]
-        rows.append({"elements_per_span": n_el, "dt_ms": step * 1e3,
-                     **{k: float(r.indices[k]) for k in PRIMARY_KEYS}})
+        jobs[(n_el, step)] = Job(c, [spec(c)])
+
+    def finish(results):
+        rows = [{"elements_per_span": n_el, "dt_ms": step * 1e3,
+                 **{k: float(results[(n_el, step)][0].indices[k]) for k in PRIMARY_KEYS}} for n_el, step in cases]
+        return _convergence_table(cfg, rows)
+    return Plan(jobs, finish)
+
+
+def run_convergence(cfg: StudyConfig, progress=None) -> dict:
+    """Table 3 rows (elements per span, dt [ms], η) and changes vs the finest run [%]."""
+    return run_plan(convergence_plan(cfg), progress, run_specs)
+
+
+def _convergence_table(cfg: StudyConfig, rows: list) -> dict:
     ref = rows[-1]
     for row in rows:
         row["change_vs_finest_pct"] = {k: change_pct(row[k], ref[k]) for k in PRIMARY_KEYS}
@@ -52,13 +65,26 @@ def run_convergence(cfg: StudyConfig, progress=None) -> dict:
 SPARE_SPANS = (2, 4, 8, 16)   # line.trail_spans of the spare-length check; the longest is the reference
 
 
-def run_spare_length(cfg: StudyConfig, spans=SPARE_SPANS, progress=None) -> dict:
-    """Indices of the study case against the spare length, changes vs the longest [%]."""
-    rows = []
+def spare_length_plan(cfg: StudyConfig, spans=SPARE_SPANS) -> Plan:
+    """:func:`run_spare_length` as a :class:`~.schedule.Plan`: one job per spare length."""
+    jobs = {}
     for n in spans:
         c = cfg.with_(params=replace(cfg.params, line=replace(cfg.params.line, trail_spans=n)))
-        r = run_specs(c, [spec(c)], progress)[0]
-        rows.append({"trail_spans": n, **{k: float(r.indices[k]) for k in PRIMARY_KEYS + FORCE_KEYS}})
+        jobs[n] = Job(c, [spec(c)])
+
+    def finish(results):
+        rows = [{"trail_spans": n, **{k: float(results[n][0].indices[k]) for k in PRIMARY_KEYS + FORCE_KEYS}}
+                for n in spans]
+        return _spare_length_table(cfg, rows)
+    return Plan(jobs, finish)
+
+
+def run_spare_length(cfg: StudyConfig, spans=SPARE_SPANS, progress=None) -> dict:
+    """Indices of the study case against the spare length, changes vs the longest [%]."""
+    return run_plan(spare_length_plan(cfg, spans), progress, run_specs)
+
+
+def _spare_length_table(cfg: StudyConfig, rows: list) -> dict:
     ref = rows[-1]
     for row in rows:
         row["change_vs_longest_pct"] = {k: change_pct(row[k], ref[k]) for k in PRIMARY_KEYS + FORCE_KEYS}

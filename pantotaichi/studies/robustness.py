@@ -21,6 +21,7 @@ from ..params import KMH
 from ..indices import PRIMARY_KEYS
 from .objective import WEIGHT_SETS, Penalty, Weights, evaluate, improvement_pct
 from .runner import DESIGN_VARS, StudyConfig, baseline_design, design_from_r, indices_of, run_specs, spec
+from .schedule import Job, Plan, run_plan
 from .sensitivity import change_pct
 
 SEEDS = (2026, 2117, 2208, 2299, 2390)
@@ -42,8 +43,8 @@ def seed_ranking(base: dict, perturbed: dict) -> dict:
     return out
 
 
-def run_seeds(cfg: StudyConfig, r_opt, seeds=SEEDS, progress=None) -> dict:
-    """Table 6 and the per-seed +10 % ranking, one launch for all seeds."""
+def seeds_plan(cfg: StudyConfig, r_opt, seeds=SEEDS) -> Plan:
+    """:func:`run_seeds` as a :class:`~.schedule.Plan`."""
     x0 = baseline_design(cfg.params)
     opt = design_from_r(r_opt, cfg.params)
     specs = []
@@ -51,7 +52,15 @@ def run_seeds(cfg: StudyConfig, r_opt, seeds=SEEDS, progress=None) -> dict:
         specs.append(spec(cfg, friction_seed=s))
         specs.append(spec(cfg, opt, friction_seed=s))
         specs += [spec(cfg, {p: x0[p] * (1 + RANKING_STEP)}, friction_seed=s) for p in DESIGN_VARS]
-    ind = indices_of(run_specs(cfg, specs, progress))
+    return Plan({"all": Job(cfg, specs)}, lambda results: _seeds_table(cfg, seeds, indices_of(results["all"])))
+
+
+def run_seeds(cfg: StudyConfig, r_opt, seeds=SEEDS, progress=None) -> dict:
+    """Table 6 and the per-seed +10 % ranking, one launch for all seeds."""
+    return run_plan(seeds_plan(cfg, r_opt, seeds), progress, run_specs)
+
+
+def _seeds_table(cfg: StudyConfig, seeds, ind: list) -> dict:
     per_seed, stride = [], 2 + len(DESIGN_VARS)
     for i, s in enumerate(seeds):
         b, o = ind[i * stride], ind[i * stride + 1]
