@@ -171,12 +171,16 @@ def main(argv=None) -> int:
     rest["total_wall"] = round((w1 - w) - studies_w, 3)
     rest["python_wall"] = rest["total_wall"]
     rows = [r for r in rows if r["step"] != "figures+report"] + [{**{"inst_s": 0.0, "launches": 0}, **rest}]
-    total = {"wall_s": round(w1 - T0_WALL, 3), "cpu_s": round(c1 - T0_CPU, 3)}
+    import resource
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)     # the figure worker (joined by now)
+    total = {"wall_s": round(w1 - T0_WALL, 3), "cpu_s": round(c1 - T0_CPU, 3),
+             "children_cpu_s": round(kids.ru_utime + kids.ru_stime, 3)}
     record = {"args": vars(args), "rows": rows, "launches": prof.launches, "total": total, "loadavg_start": load0,
               "loadavg_end": os.getloadavg(), "cpus": os.cpu_count(),
               "layout_env": os.environ.get("PANTOTAICHI_LAYOUT", "auto")}
     print(markdown(rows))
-    print(f"\ntotal: {total['wall_s']:.1f} s wall, {total['cpu_s']:.1f} s CPU; load {load0[0]:.1f} → "
+    print(f"\ntotal: {total['wall_s']:.1f} s wall, {total['cpu_s']:.1f} s CPU (+ {total['children_cpu_s']:.1f} s "
+          f"in the figure worker); load {load0[0]:.1f} → "
           f"{record['loadavg_end'][0]:.1f} on {record['cpus']} CPUs")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:

@@ -36,6 +36,7 @@ from .. import indices as idx
 from ..indices import INDEX_KEYS
 from ..params import KMH
 from .runner import StudyConfig, run_specs, spec
+from .schedule import Job, Plan, run_plan
 
 RUN_IN = (0.2, 1.0, 3.0, 10.0)          # [s] after running starts (the paper's window: 0.2 s)
 CASE_COMPONENTS = {"baseline": (), "adverse": ("friction", "heights", "stiffness")}
@@ -56,10 +57,9 @@ def _case_scenario(case: str) -> str:
     return "+".join(CASE_COMPONENTS[case]) or "baseline"
 
 
-def _launch(cfg: StudyConfig, keyed_specs: list) -> dict:
-    """key → Result of one launch of (key, spec) pairs."""
-    results = run_specs(cfg, [s for _, s in keyed_specs])
-    return {k: r for (k, _), r in zip(keyed_specs, results)}
+def _keyed_job(cfg: StudyConfig, keyed_specs: list) -> tuple:
+    """(keys, :class:`~.schedule.Job`) of one launch of (key, spec) pairs."""
+    return [k for k, _ in keyed_specs], Job(cfg, [s for _, s in keyed_specs])
 
 
 def _window(cfg: StudyConfig) -> tuple:
@@ -68,25 +68,27 @@ def _window(cfg: StudyConfig) -> tuple:
     return tl.window_start - tl.t_run, tl.t_end - tl.window_start
 
 
-def _variant_runs(cfg: StudyConfig, points: list, settled_run_in: float) -> dict:
-    """(speed, case, variant) → Result at the study's window; nominal also settled (long run)."""
+def _variant_jobs(cfg: StudyConfig, points: list, settled_run_in: float) -> dict:
+    """name → (keys, Job) of the variants: (speed, case, variant) keys at the study's window;
+    the nominal line also settled (long run)."""
     p, tl = cfg.params, cfg.timeline
     window = _window(cfg)[1]
     off = cfg.with_(params=replace(p, line=replace(p.line, wire_irregularity_rms=0.0, wire_irregularity2_rms=0.0)))
-    runs = {}
     pairs = []
     for v, case in points:
         pairs.append(((v, case, "nominal"), spec(cfg, speed=v * KMH, scenario="baseline")))
         pairs += [((v, case, c), spec(cfg, speed=v * KMH, scenario=c)) for c in CASE_COMPONENTS[case]]
         pairs.append(((v, case, "full_off"), spec(cfg, speed=v * KMH, scenario=_case_scenario(case))))
-    runs.update(_launch(off, pairs))
+    jobs = {"off": _keyed_job(off, pairs)}
     if _has_irregularity(p):
-        runs.update(_launch(cfg, [((v, c, name), spec(cfg, speed=v * KMH, scenario=scen)) for v, c in points
-                                  for name, scen in (("irregularity", "baseline"), ("full", _case_scenario(c)))]))
+        jobs["irregularity"] = _keyed_job(cfg, [((v, c, name), spec(cfg, speed=v * KMH, scenario=scen))
+                                                for v, c in points
+                                                for name, scen in (("irregularity", "baseline"),
+                                                                   ("full", _case_scenario(c)))])
     long_off = off.with_(timeline=replace(tl, t_end=tl.t_run + settled_run_in + window, window_start=tl.t_run))
-    runs.update(_launch(long_off, [((v, "-", "settled"), spec(cfg, speed=v * KMH, scenario="baseline"))
-                                   for v in sorted({v for v, _ in points})]))
-    return runs
+    jobs["settled"] = _keyed_job(long_off, [((v, "-", "settled"), spec(cfg, speed=v * KMH, scenario="baseline"))
+                                            for v in sorted({v for v, _ in points})])
+    return jobs
 
 
 def _has_irregularity(params) -> bool:
@@ -120,25 +122,67 @@ def _budget_of(stats, case: str, has_irregularity: bool) -> dict:
             "full_indices": {k: full[k] for k in INDEX_KEYS}}
 
 
-def run_in_table(cfg: StudyConfig, speed_kmh: float, cases=("baseline", "adverse"), run_in=RUN_IN) -> dict:
-    """case → indices of the full case against run-in time over one stretch of line (module
-    doc); one launch per run-in for every case at this speed."""
+def _run_in_jobs(cfg: StudyConfig, speed_kmh: float, cases, run_in) -> dict:
+    """(speed, run-in) → ((run-in, extra spans, actual run-in), Job): one launch per run-in for
+    every case at this speed, each starting further back on its own line (module doc)."""
     tl, lp = cfg.timeline, cfg.params.line
     window = _window(cfg)[1]
     v = speed_kmh * KMH
     r_max = max(run_in)
-    out = {c: [] for c in cases}
+    jobs = {}
     for r in run_in:
         k = round(v * (r_max - r) / lp.span)
         actual = r_max - k * lp.span / v
         c = cfg.with_(params=replace(cfg.params, line=replace(lp, lead_spans=lp.lead_spans + k)),
                       timeline=replace(tl, t_end=tl.t_run + actual + window, window_start=tl.t_run + actual))
-        results = run_specs(c, [spec(cfg, speed=v, scenario=_case_scenario(case)) for case in cases])
-        for case, res in zip(cases, results):
+        jobs[(speed_kmh, r)] = ((r, k, actual), Job(c, [spec(cfg, speed=v, scenario=_case_scenario(case))
+                                                        for case in cases]))
+    return jobs
+
+
+def _run_in_rows(cfg: StudyConfig, cases, run_in_jobs: dict, results: dict) -> dict:
+    """case → the run-in table's rows of one speed, from the results of its jobs."""
+    tl, window = cfg.timeline, _window(cfg)[1]
+    out = {c: [] for c in cases}
+    for key, ((r, k, actual), _) in run_in_jobs.items():
+        for case, res in zip(cases, results[key]):
             ind = windowed(res, tl.t_run + actual, window, tl.sample_rate)
             out[case].append(dict(run_in_s=r, actual_run_in_s=actual, extra_spans=k,
                                   **{q: ind[q] for q in INDEX_KEYS}))
     return out
+
+
+def run_in_table(cfg: StudyConfig, speed_kmh: float, cases=("baseline", "adverse"), run_in=RUN_IN) -> dict:
+    """case → indices of the full case against run-in time over one stretch of line (module
+    doc); one launch per run-in for every case at this speed."""
+    jobs = _run_in_jobs(cfg, speed_kmh, tuple(cases), run_in)
+    plan = Plan({key: job for key, (_, job) in jobs.items()}, lambda res: _run_in_rows(cfg, tuple(cases), jobs, res))
+    return run_plan(plan, None, run_specs)
+
+
+def budget_plan(cfg: StudyConfig, speeds_kmh=(80.0, 120.0), cases=("baseline", "adverse"),
+                run_in=RUN_IN, run_in_speeds=None) -> Plan:
+    """:func:`run_budget` as a :class:`~.schedule.Plan` (its variant launches and run-in
+    launches as jobs)."""
+    r0, window = _window(cfg)
+    run_in = tuple(sorted({r0, *(r for r in run_in if r >= r0)}))
+    speeds_kmh = tuple(round(float(v), 6) for v in speeds_kmh)
+    cases = tuple(cases)
+    points = [(v, c) for v in speeds_kmh for c in cases]
+    variants = _variant_jobs(cfg, points, max(run_in))
+    table_speeds = speeds_kmh if run_in_speeds is None else tuple(round(float(v), 6) for v in run_in_speeds)
+    run_ins = {v: _run_in_jobs(cfg, v, cases, run_in) for v in table_speeds} if len(run_in) > 1 else {}
+    jobs = {("variants", name): job for name, (_, job) in variants.items()}
+    jobs.update({("run_in", key): job for v in run_ins for key, (_, job) in run_ins[v].items()})
+
+    def finish(results):
+        runs = {}
+        for name, (keys, _) in variants.items():
+            runs.update(zip(keys, results[("variants", name)]))
+        tables = {v: _run_in_rows(cfg, cases, run_ins[v], {key: results[("run_in", key)] for key in run_ins[v]})
+                  for v in run_ins}
+        return _budget_table(cfg, points, run_in, runs, tables)
+    return Plan(jobs, finish)
 
 
 def run_budget(cfg: StudyConfig, speeds_kmh=(80.0, 120.0), cases=("baseline", "adverse"),
@@ -149,15 +193,14 @@ def run_budget(cfg: StudyConfig, speeds_kmh=(80.0, 120.0), cases=("baseline", "a
     [s] lists the run-ins of the table, the study's own first; the longest is the settled one.
     ``run_in_speeds`` [km/h]: the speeds with a run-in table (default: every speed).
     """
+    return run_plan(budget_plan(cfg, speeds_kmh, cases, run_in, run_in_speeds), None, run_specs)
+
+
+def _budget_table(cfg: StudyConfig, points: list, run_in: tuple, runs: dict, tables: dict) -> dict:
+    """The budget document from the variants' results ``runs`` and the run-in ``tables``."""
     r0, window = _window(cfg)
-    run_in = tuple(sorted({r0, *(r for r in run_in if r >= r0)}))
-    speeds_kmh = tuple(round(float(v), 6) for v in speeds_kmh)
-    points = [(v, c) for v in speeds_kmh for c in cases]
-    runs = _variant_runs(cfg, points, max(run_in))
     has_irr = _has_irregularity(cfg.params)
     tl = cfg.timeline
-    table_speeds = speeds_kmh if run_in_speeds is None else tuple(round(float(v), 6) for v in run_in_speeds)
-    tables = {v: run_in_table(cfg, v, tuple(cases), run_in) for v in table_speeds} if len(run_in) > 1 else {}
     out = {"points": []}
     for v, case in points:
         def stats(name, v=v, case=case):

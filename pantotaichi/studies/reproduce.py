@@ -1,13 +1,13 @@
 """The paper's whole computational study end to end (issue 4 item 7; SPEC §5).
 
-Order: Table 2 (+ Figs 5–7), Table 1, Table 3, the spare length and §4.1 sensitivity
-(Figs 8–10) together → §4.2 optimisation (Tables 4–5, Figs 11–16) → §4.3 seeds (Table 6,
-Figs 17–18), weights (Table 7, Fig 19) and cross-condition (Table 8, Fig 20) together →
-beyond the paper: the fluctuation budget and run-in (``studies.budget``). Studies run
-together share ensembles where their lines allow, and a run one study repeats from Table 2
-is not simulated twice (``studies.schedule``: bitwise the same numbers as each study alone);
-the adverse run of Table 2 is the optimisation's baseline. The figures are drawn by a
-worker process while the next stage simulates.
+Order, in three stages: Table 2 (+ Figs 5–7), Table 1, Table 3, the spare length, §4.1
+sensitivity (Figs 8–10) and, beyond the paper, the fluctuation budget and run-in
+(``studies.budget``) → §4.2 optimisation (Tables 4–5, Figs 11–16) → §4.3 seeds (Table 6,
+Figs 17–18), weights (Table 7, Fig 19) and cross-condition (Table 8, Fig 20). The studies of
+a stage share ensembles where their lines allow, and a run that one study repeats from
+another is not simulated twice (``studies.schedule``: bitwise the numbers of each study
+alone); the adverse run of Table 2 is the optimisation's baseline. A worker process draws
+the figures while the next stage simulates.
 
 With ``seeds`` = S > 1 the paired studies run over S realisations of the random inputs
 (``studies.realisations``, one launch per study) and every direction statement gets a
@@ -26,7 +26,7 @@ from pathlib import Path
 from ..io.jsondata import jsonable
 from ..params import KMH, EffectiveParams, record
 from . import realisations as rz
-from .budget import RUN_IN, run_budget
+from .budget import RUN_IN, budget_plan
 from .directions import directions
 from .objective import Penalty, Weights
 from .optimisation import run_optimisation
@@ -61,20 +61,24 @@ def run_all(cfg: StudyConfig, log=None, budget: bool = True, seeds: int = 1, on_
     study), the search, Tables 3 and 6, the spare length and the budget on the reference
     realisation only. ``out["over"]`` keeps the per-realisation outputs.
 
-    The studies run in four stages (``studies.schedule``): the ones that need no optimised
-    design, merged into as few ensembles as their lines allow; the search; the ones that
-    need its design r*, merged likewise (reusing Table 2's runs they repeat); the budget.
+    The studies run in three stages (``studies.schedule``): the ones that need no optimised
+    design (the budget too), merged into as few ensembles as their lines allow; the search;
+    the ones that need its design r*, merged likewise (reusing Table 2's runs they repeat).
     ``on_stage(name, out)`` is called after each stage (``reproduce`` draws figures then)."""
     times, out = {}, {}
     cfgs = rz.realisation_configs(cfg, seeds)
     over = {"configs": cfgs}
     runs = Runs()
-    first = _timed(times, log, "response+table1+convergence+spare_length+sensitivity", lambda: runs.run_plans({
-        "response": rz.response_plan(cfgs), "table1": rz.validation_plan(cfgs), "convergence": convergence_plan(cfg),
-        "spare_length": spare_length_plan(cfg), "sensitivity": rz.sensitivity_plan(cfgs)}))
+    plans = {"response": rz.response_plan(cfgs), "table1": rz.validation_plan(cfgs),
+             "convergence": convergence_plan(cfg), "spare_length": spare_length_plan(cfg),
+             "sensitivity": rz.sensitivity_plan(cfgs)}
+    if budget:
+        plans["budget"] = budget_plan(cfg, run_in=_run_ins(cfg), run_in_speeds=(cfg.speed / KMH,))
+    first = _timed(times, log, "+".join(plans), lambda: runs.run_plans(plans))
     over["response"], over["table1"], over["sensitivity"] = first["response"], first["table1"], first["sensitivity"]
     out["response"], out["sensitivity"] = over["response"][0], over["sensitivity"][0]
     out["convergence"], out["spare_length"] = first["convergence"], first["spare_length"]
+    out["budget"] = first.get("budget")
     _stage(on_stage, "response", out)
     adverse = cfg.scenario == "adverse"
     base = out["response"]["results"]["adverse"] if adverse else None
@@ -92,9 +96,6 @@ def run_all(cfg: StudyConfig, log=None, budget: bool = True, seeds: int = 1, on_
     out["table7"] = weights_table(out["optimisation"]["before"].indices, out["optimisation"]["after"].indices)
     _stage(on_stage, "robustness", out)
     _log(log, f"{runs.launches} ensembles of {runs.simulated} instances ({runs.reused} repeated instances reused)")
-    out["budget"] = _timed(times, log, "budget", lambda: run_budget(cfg, run_in=_run_ins(cfg),
-                                                                    run_in_speeds=(cfg.speed / KMH,))
-                           if budget else None)
     out["over"] = over
     out["times"] = times
     return out

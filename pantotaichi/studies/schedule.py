@@ -20,10 +20,10 @@ reason a simulation already run (same setup, line and spec) is not run again.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
-from ..ensemble import run_ensemble
-from .runner import StudyConfig
+if TYPE_CHECKING:       # the figure worker imports this module: it needs no model, engine or Taichi
+    from .runner import StudyConfig
 
 
 @dataclass(frozen=True)
@@ -95,6 +95,7 @@ class Runs:
     def run_jobs(self, jobs: dict) -> dict:
         """key → :class:`Job` in; key → the job's Result list out. Jobs of the same setup and
         line run as one ensemble; every distinct (setup, line, spec) is simulated once."""
+        from ..ensemble import run_ensemble
         keys, pending = {}, {}
         for name, job in jobs.items():
             setup = job.cfg.ensemble
