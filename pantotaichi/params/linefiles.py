@@ -28,8 +28,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-import numpy as np
-
 from ..inputs import check_name
 
 
@@ -124,6 +122,7 @@ def _cached(kind: str, path: str, sha: str) -> dict:
 
 def _parse(data: bytes, kind: str, name: str) -> dict:
     """Columns of a CSV document of ``kind`` (checked, module doc)."""
+    import numpy as np   # lazily: the CLI's --help imports this module
     spec = KINDS[kind]
     try:
         text = data.decode("utf-8-sig")
@@ -194,6 +193,7 @@ def _number(cell: str, column: str, line: int, name: str) -> float:
 
 
 def _check_values(cols: dict, spec: Kind, name: str, lines: list) -> None:
+    import numpy as np   # lazily: the CLI's --help imports this module
     x = cols[spec.increasing]
     bad = np.flatnonzero(np.diff(x) <= 0)
     if len(bad):
@@ -214,8 +214,9 @@ def _check_values(cols: dict, spec: Kind, name: str, lines: list) -> None:
 _UNITS = {"height_offset_m": "m", "dz_m": "m", "stiffness_n_per_m": "N/m", "clamp_mass_kg": "kg"}
 
 
-def check_spans(x: np.ndarray, name: str) -> None:
+def check_spans(x, name: str) -> None:
     """Distances between consecutive supports within :data:`SPAN_BOUNDS` (one-line error)."""
+    import numpy as np   # lazily: the CLI's --help imports this module
     spans = np.diff(np.asarray(x, float))
     lo, hi = SPAN_BOUNDS
     out = np.flatnonzero((spans < lo) | (spans > hi))
