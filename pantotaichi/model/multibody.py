@@ -101,7 +101,9 @@ def build_multibody(p: PantographParams) -> MultibodyDef:
     joint_a = np.array([LOWER_ARM, LOWER_ROD, LOWER_ARM, LOWER_ROD, UPPER_ARM])
     joint_ua = np.array([[-a / 2, 0], [-c / 2, 0], [a / 2, 0], [c / 2, 0], [b / 2, 0]])
     joint_b = np.array([GROUND, GROUND, UPPER_ARM, UPPER_ARM, PANHEAD])
-    joint_ub = np.array([[0.0, 0.0], [p.rod_pivot_x, p.rod_pivot_y],
+    # the links' joint points lie on their axes (local x), so the mirrored frame differs only
+    # in the ground pivot B (x → −x) and in its angles (φ → π − φ, frame_configuration)
+    joint_ub = np.array([[0.0, 0.0], [p.knee_direction * p.rod_pivot_x, p.rod_pivot_y],
                          [-b / 2, 0], [-b / 2 - d, 0], [0.0, 0.0]])
     return MultibodyDef(p, mass, weight, joint_a, joint_ua, joint_b, joint_ub)
 
@@ -200,9 +202,38 @@ def accelerations(mb: MultibodyDef, design: MultibodyDesign, q, v, contact_force
 
 # ---------------------------------------------------------------- kinematics
 
+def knee_leads(p: PantographParams) -> bool:
+    """True when the knee C leads the panhead pivot E in the running direction (+x;
+    ``knee_direction`` = +1), False for the frame mirrored in x (−1)."""
+    return p.knee_direction > 0
+
+
 def frame_configuration(mb: MultibodyDef, phi1: np.ndarray) -> np.ndarray:
-    """Body coordinates (N,12) of the closed four-bar at lower-arm angle φ1, φ4 = 0."""
-    p = mb.params
+    """Body coordinates (N,12) of the closed four-bar at lower-arm angle φ1, φ4 = 0.
+
+    A trailing knee (``knee_direction`` = −1) is the mirror image in x of the leading frame:
+    the frame at φ1 is the leading frame at π − φ1 with every x → −x and every link angle
+    φ → π − φ (the panhead, its strips and the running direction are not mirrored)."""
+    if knee_leads(mb.params):
+        return _leading_configuration(mb.params, phi1)
+    phi1 = np.atleast_1d(np.asarray(phi1, dtype=float))
+    return _mirrored(_leading_configuration(mb.params, np.pi - phi1))
+
+
+def _mirrored(q: np.ndarray) -> np.ndarray:
+    """Body coordinates (N,12) mirrored in x about pivot A: x → −x; link angles φ → π − φ
+    (a link's axis is its local x, on which its joints lie); the panhead's φ4 = 0 stays."""
+    out = q.copy()
+    for body in range(N_BODIES):
+        x, _, ang = body_coords(body)
+        out[:, x] = -q[:, x]
+        if body != PANHEAD:
+            out[:, ang] = np.pi - q[:, ang]
+    return out
+
+
+def _leading_configuration(p: PantographParams, phi1) -> np.ndarray:
+    """:func:`frame_configuration` of the knee-leading frame (knee C ahead of E in +x)."""
     a, b, d, c = p.lower_arm_length, p.upper_arm_length, p.upper_arm_extension, p.rod_length
     phi1 = np.atleast_1d(np.asarray(phi1, dtype=float))
     pc = a * np.stack([np.cos(phi1), np.sin(phi1)], -1)
@@ -231,21 +262,24 @@ def frame_configuration(mb: MultibodyDef, phi1: np.ndarray) -> np.ndarray:
 
 
 def phi1_for_pivot_height(mb: MultibodyDef, height: np.ndarray) -> np.ndarray:
-    """Lower-arm angle φ1 that puts the panhead pivot E at ``height`` [m] (bisection)."""
+    """Lower-arm angle φ1 that puts the panhead pivot E at ``height`` [m] (bisection on the
+    leading frame; a trailing knee's angle is π minus it, :func:`frame_configuration`)."""
     height = np.atleast_1d(np.asarray(height, dtype=float))
+    p = mb.params
     lo = np.full_like(height, np.radians(22.0))
     hi = np.full_like(height, np.radians(60.0))
-    ylo = frame_configuration(mb, lo)[:, Y4]
-    yhi = frame_configuration(mb, hi)[:, Y4]
+    ylo = _leading_configuration(p, lo)[:, Y4]
+    yhi = _leading_configuration(p, hi)[:, Y4]
     if np.any((height < ylo) | (height > yhi)):
         raise ValueError(f"panhead height outside the frame's working range "
                          f"{ylo.min():.3f}–{yhi.max():.3f} m")
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        below = frame_configuration(mb, mid)[:, Y4] < height
+        below = _leading_configuration(p, mid)[:, Y4] < height
         lo = np.where(below, mid, lo)
         hi = np.where(below, hi, mid)
-    return 0.5 * (lo + hi)
+    phi1 = 0.5 * (lo + hi)
+    return phi1 if knee_leads(p) else np.pi - phi1
 
 
 def equivalent_head_mass(mb: MultibodyDef, phi1: float) -> dict:

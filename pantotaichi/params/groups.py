@@ -49,9 +49,13 @@ POSITIVE = Range(0.0, None, lo_open=True)
 NON_NEGATIVE = Range(0.0, None)
 
 
-def p(default, unit: str, source: str, valid: Range = POSITIVE):
-    """A parameter field: its default, SI unit, source and valid range."""
-    return field(default=default, metadata={"unit": unit, "source": source, "range": valid})
+def p(default, unit: str, source: str, valid: Range = POSITIVE, choices: tuple | None = None):
+    """A parameter field: its default, SI unit, source and valid range; ``choices``: the only
+    values allowed within the range (a discrete parameter), None for any."""
+    meta = {"unit": unit, "source": source, "range": valid}
+    if choices is not None:
+        meta["choices"] = tuple(choices)
+    return field(default=default, metadata=meta)
 
 
 @dataclass(frozen=True)
@@ -113,6 +117,9 @@ class PantographParams:
     lower-arm tip; the upper arm runs from its lower end D (rod joint, beyond the knee)
     through C to the panhead pivot E. The four-bar A–C–D–B was designed so that E moves
     within ±3.5 mm horizontally over 1.18–1.65 m of head height (``examples/design_fourbar.py``).
+    ``knee_direction`` = −1 mirrors the frame in x (B_x → −B_x, link angles φ → π − φ): the
+    knee then trails the pivot; the panhead, its strips and the friction's direction (−x, the
+    running direction is +x) stay (``model/multibody.py``, docs/fidelity.md "Orientation").
     Masses and inertias: sized so the head and frame equivalent masses are close to the
     TSG18F lumped model (SPEC §6); checked in ``tests/test_pantograph_sizing.py``.
     """
@@ -123,6 +130,10 @@ class PantographParams:
     rod_length: float = p(1.384, "m", "designed: c = |BD| (four-bar, examples/design_fourbar.py)", Range(0.3, 3.0))
     rod_pivot_x: float = p(0.290, "m", "designed: B_x", Range(-1.0, 1.0))
     rod_pivot_y: float = p(-0.336, "m", "designed: B_y", Range(-1.0, 1.0))
+    knee_direction: float = p(1.0, "-", "choice: +1 the knee C leads the panhead pivot E in the running "
+                              "direction (C at x = +1.10 m, E at −0.33 m in the static working position); −1 the "
+                              "frame mirrored in x, the knee trails. The paper's Fig. 2 is unavailable "
+                              "(docs/fidelity.md \"Orientation\")", Range(-1.0, 1.0), choices=(1.0, -1.0))
     lower_arm_mass: float = p(14.0, "kg", "choice (steel tube)", Range(0.1, 200.0))
     lower_rod_mass: float = p(3.0, "kg", "choice", Range(0.1, 200.0))
     upper_arm_mass: float = p(9.0, "kg", "choice (aluminium)", Range(0.1, 200.0))

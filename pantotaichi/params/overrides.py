@@ -49,7 +49,11 @@ def check_value(group: str, fname: str, value, where: str = "") -> None:
     f = next(f for f in fields(type(getattr(Parameters(), group))) if f.name == fname)
     rng, unit = f.metadata["range"], f.metadata["unit"]
     items = value if isinstance(value, tuple) else (value,)
+    choices = f.metadata.get("choices")
     for v in items:
+        if choices is not None and float(v) not in choices:
+            raise ValueError(f"{group}.{fname} = {v:g} must be one of {', '.join(f'{c:g}' for c in choices)}"
+                             f"{f' ({where})' if where else ''}")
         if not rng.contains(float(v)):
             shown = f"{value!r}" if isinstance(value, tuple) else f"{v:g}"
             unit_s = "" if unit == "-" else f" {unit}"
