@@ -126,9 +126,16 @@ def to_toml(eff: EffectiveParams) -> str:
             origin = eff.origin(group, f.name)
             note = f.metadata["source"] if origin == "default" else f"set in {origin}"
             lines.append(f"{f.name} = {_fmt(getattr(obj, f.name))}  # [{f.metadata['unit']}] "
-                         f"valid {f.metadata['range'].describe()}; {note}")
+                         f"valid {valid_text(f.metadata)}; {note}")
         lines.append("")
     return "\n".join(lines)
+
+
+def valid_text(meta: dict) -> str:
+    """The valid values of a field: its range (``[0, 2]``), or its choices (``{1, -1}``)."""
+    if "choices" in meta:
+        return "{" + ", ".join(f"{c:g}" for c in meta["choices"]) + "}"
+    return meta["range"].describe()
 
 
 def describe(eff: EffectiveParams) -> list[dict]:
@@ -138,6 +145,6 @@ def describe(eff: EffectiveParams) -> list[dict]:
         obj = getattr(eff.params, group)
         for f in fields(obj):
             rows.append({"group": group, "name": f.name, "value": getattr(obj, f.name),
-                         "unit": f.metadata["unit"], "range": f.metadata["range"].describe(),
+                         "unit": f.metadata["unit"], "range": valid_text(f.metadata),
                          "source": f.metadata["source"], "origin": eff.origin(group, f.name)})
     return rows
