@@ -1,11 +1,11 @@
-"""The paper's §3–4 claims as statements, one number per realisation (issue 18; docs/fidelity.md).
+"""The paper's §3–4 claims as statements, one number per realisation (issue 18; docs/claims.md).
 
 Each :class:`Statement` is one claim of the paper (its line in /work/shared/reference/paper.txt
 in ``source``) turned into a number per realisation — a paired change in % (both arms on the
 same seeds), a trend in %/%, a ranking margin, a largest deviation — and the side of a
 threshold (usually 0) the paper puts it on. ``studies.directions`` evaluates them over the
 realisations. :func:`statements` lists the report's original 28 first, in their old order,
-then the claims that issue 18 item 3 added (docs/fidelity.md lists every claim of §3–4 with
+then the claims that issue 18 item 3 added (docs/claims.md lists every claim of §3–4 with
 its line, its value and whether it is checked). Each reads one realisation's record
 (``studies.realisations.record``):
 
@@ -268,7 +268,7 @@ def _added_optimisation() -> list:
 
 
 def added_statements() -> list:
-    """Issue 18's statements, after the original 28 (docs/fidelity.md, "Claims")."""
+    """Issue 18's statements, after the original 28 (docs/claims.md, "Claims")."""
     return _added_scenario() + _validation() + _added_sensitivity() + _added_optimisation()
 
 
