@@ -22,9 +22,20 @@ adverse column of Table 2 and every direction statement are held out. Stages:
    preset's calibration allowed), the objective only the *shortfall* of the two stds below the
    paper's (``side = "at-least"``: a std at or above the paper's costs nothing; the other six
    statistics are reported with weight 0); 64 Sobol points and the same search.
-3. ``check``: the ``fit`` and ``reach`` optima on three seeds (2026, 1, 2: the same statistics,
+3. ``reach-spec``: ``reach`` with the bending stiffness and the mass per length held to SPEC
+   §6's public values (EI 1.7–2.7·10⁵ N·m², 6.1 kg/m rail + 1.07 kg/m wire ± 15 %: 6–8.5 kg/m;
+   :data:`SPEC_BOUNDS`): ``reach`` gets the paper's level only with EI ≈ 1.1·10⁵ and 11 kg/m,
+   outside them; how far does a line inside them get?
+4. ``fit-frame``: ``fit`` with the frame-mass factor free too (issue 18: "add the frame if
+   needed": ``fit`` leaves the 80 km/h std 34 % short, ``reach`` needs the frame).
+5. ``fit-spec``: the eight statistics again (``fit``'s objective) inside ``reach-spec``'s box,
+   from ``reach-spec``'s optimum (it meets both stds inside SPEC §6's EI and mass): a coordinate
+   search with fine steps (1/16 of each axis, halved twice, axes only) and the profiles. The
+   frame factor is relative to the start (``reach-spec``'s masses), so its bounds are 1–3.5
+   divided by the factor already applied. Its optimum is ``calibrated.toml``.
+6. ``check``: the optima on three seeds (2026, 1, 2: the same statistics,
    or the baseline was not deterministic) and at dt = 0.1 ms (the time step's share).
-4. ``summary``: ``docs/calibration/deterministic/summary.json`` — each stage's optimum, J,
+7. ``summary``: ``docs/calibration/deterministic/summary.json`` — each stage's optimum, J,
    residuals and cost, and the largest std reached at each speed over *every* candidate
    evaluated, with its parameters.
 
@@ -59,7 +70,10 @@ DT = 2e-4
 """Time step [s] of the stages, as the paper preset's calibration (docs/calibration.md#paper);
 ``check`` reruns the optima at 0.1 ms."""
 CHECK_SEEDS = (2026, 1, 2)
-STAGES = ("fit", "reach")
+STAGES = ("fit", "reach", "reach-spec", "fit-frame", "fit-spec")
+SPEC_BOUNDS = {"line.bending_stiffness": "1.7e5:2.7e5:log", "line.mass_per_length": "6:8.5"}
+"""Bounds of ``reach-spec``: SPEC §6's EI range, and its 7.2 kg/m (conductor rail 6.1 + 120 mm²
+wire 1.07) within ± 15 %."""
 
 
 def reach_targets(targets):
@@ -95,10 +109,21 @@ def _write_statistics(res, path: Path) -> None:
 def run_stage(name: str, root: Path) -> None:
     targets = load_targets(TARGETS)
     free = list(targets.free)
-    if name == "reach":
-        targets, free = reach_targets(targets), free + [FRAME]
-    setup = _setup(targets, free, load(str(START)), n_scan=64, diagonals=False, refine_passes=2,
-                   profile_points=9)
+    if name in ("reach", "reach-spec"):
+        targets = reach_targets(targets)
+    if name in ("reach-spec", "fit-spec"):
+        free = [f"{k}={SPEC_BOUNDS[k]}" if k in SPEC_BOUNDS else t for t in free for k in [t.split("=")[0]]]
+    if name == "fit-spec":
+        start = load(str(root / "reach-spec" / "calibrated.toml"))
+        f0 = json.loads((root / "reach-spec" / "calibration.json").read_text())["best"]["values"][FRAME.split("=")[0]]
+        lo, hi = (float(x) for x in FRAME.split("=")[1].split(":"))
+        free = free + [f"{FRAME.split('=')[0]}={lo / f0!r}:{hi / f0!r}"]
+        setup = _setup(targets, free, start, n_scan=1, refine_step=1 / 16, refine_steps=3, refine_passes=2,
+                       diagonals=False, profile_points=9)
+    else:
+        free = free if name == "fit" else free + [FRAME]
+        setup = _setup(targets, free, load(str(START)), n_scan=64, diagonals=False, refine_passes=2,
+                       profile_points=9)
     t0, c0 = time.perf_counter(), time.process_time()
     res = calibrate(setup, log=print)
     out = root / name

@@ -2,9 +2,10 @@
 
     python examples/fidelity_summary.py DIR --out docs/fidelity
 
-``DIR`` holds ``{line-test,paper}-{lead,trail}.json`` (``reproduce --json`` of each preset with
-the knee leading, the default, and trailing: ``docs/fidelity/knee-trailing.toml``,
-``docs/fidelity/paper-knee-trailing.toml``; ``examples/regenerate_reports.sh`` makes them). For
+``DIR`` holds ``{line-test,paper,deterministic}-{lead,trail}.json`` (``reproduce --json`` of each
+parameter set with the knee leading, the default, and trailing: ``docs/fidelity/knee-trailing.toml``,
+``docs/fidelity/paper-knee-trailing.toml``, ``docs/fidelity/deterministic-knee-trailing.toml``;
+``examples/regenerate_reports.sh`` makes them). For
 each file present, ``--out/<name>.json`` keeps: the parameter hash, the seeds, the verdict
 totals, every statement's verdict, median, band, paper value, source line and (rankings) the
 share of realisations each factor ranks first, and the bands of Tables 1–2. ``orientation.json``
@@ -17,7 +18,9 @@ import argparse
 import json
 from pathlib import Path
 
-RUNS = ("line-test-lead", "line-test-trail", "paper-lead", "paper-trail")
+RUNS = ("line-test-lead", "line-test-trail", "paper-lead", "paper-trail", "deterministic-lead", "deterministic-trail")
+"""The runs: each preset with the knee leading (the default) and trailing; ``deterministic`` is the
+line of the deterministic-baseline calibration (``docs/calibration/deterministic/calibrated.toml``)."""
 KEYS = ("text", "source", "paper", "median", "band", "verdict", "seeds")
 
 
@@ -54,7 +57,7 @@ def side_by_side(lead: dict, trail: dict) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("runs", help="folder with {line-test,paper}-{lead,trail}.json")
+    ap.add_argument("runs", help="folder with {line-test,paper,deterministic}-{lead,trail}.json")
     ap.add_argument("--out", default="docs/fidelity")
     args = ap.parse_args()
     src, out = Path(args.runs), Path(args.out)
@@ -69,7 +72,7 @@ def main() -> None:
             print(f"{name}: {t['held']} hold, {t['contradicted']} contradicted, {t['unresolved']} unresolved "
                   f"of {t['total']} (S = {done[name]['seeds']})")
     both = {}
-    for preset in ("line-test", "paper"):
+    for preset in ("line-test", "paper", "deterministic"):
         if f"{preset}-lead" in done and f"{preset}-trail" in done:
             both[preset] = side_by_side(done[f"{preset}-lead"], done[f"{preset}-trail"])
             for r in both[preset]["changed"]:
