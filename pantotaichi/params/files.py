@@ -158,12 +158,15 @@ def to_toml(eff: EffectiveParams) -> str:
 
 
 def _valid(f, value) -> str:
-    """The valid-range text of a field (a data file: its hash; a word: its choices)."""
+    """The valid-values text of a field: a data file its hash, a word its choices (``one of a |
+    b``), a discrete number its choices (``valid {1, -1}``), else its range (``valid [0, 2]``)."""
     meta = f.metadata
     if "file" in meta:
         return f"{meta['file']} file" + (f", sha256 {value.sha256}" if value is not None else "")
     if "choices" in meta:
-        return "one of " + " | ".join(meta["choices"])
+        if all(isinstance(c, str) for c in meta["choices"]):
+            return "one of " + " | ".join(meta["choices"])
+        return "valid {" + ", ".join(f"{c:g}" for c in meta["choices"]) + "}"
     return "valid " + meta["range"].describe()
 
 

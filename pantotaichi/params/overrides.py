@@ -80,7 +80,11 @@ def check_value(group: str, fname: str, value, where: str = "") -> None:
     if rng is None:     # a data file or a word: checked when parsed (parse_special)
         return
     items = value if isinstance(value, tuple) else (value,)
+    choices = f.metadata.get("choices")
     for v in items:
+        if choices is not None and float(v) not in choices:
+            raise ValueError(f"{group}.{fname} = {v:g} must be one of {', '.join(f'{c:g}' for c in choices)}"
+                             f"{f' ({where})' if where else ''}")
         if not rng.contains(float(v)):
             shown = f"{value!r}" if isinstance(value, tuple) else f"{v:g}"
             unit_s = "" if unit == "-" else f" {unit}"
