@@ -185,19 +185,27 @@ def run(
     check_cost(setup, len(specs), yes)    # dt auto: at its largest step, a lower bound
     model = build_model(specs, eff.params, variant.value, elements_per_span, timeline)
     run = prepare(setup, [model])   # dt auto chosen, the step plan built: once for the run
-    choice = run.dt_choice
-    if choice is not None:
-        check_cost(run.setup, len(specs), yes, note=f"--dt auto chose {choice.dt:g} s for --tolerance "
-                                                    f"{choice.tolerance:g}: ")
-        err_console.print(f"dt auto: {choice.dt:g} s (estimated largest index error {100 * choice.estimated_error:.3g} %, "
-                          f"{choice.worst_index}; tolerance {100 * choice.tolerance:g} %)", markup=False, highlight=False,
-                          soft_wrap=True)
+    choice = _announce_dt(run, len(specs), yes)
     logger = None
     if mode != Viewer.none.value:
         from pantotaichi.io.rerun_io import RerunLogger
         logger = RerunLogger(model, mode, rrd_path=rrd, keys=keys, params=eff)
     results = _execute(run, model, mcap, logger, deflection_every, eff.label)
     _report(results, logger, mcap, json_out, eff, choice, model.meta.get("stretch"))
+
+
+def _announce_dt(run, n_instances: int, yes: bool):
+    """The ``--dt auto`` choice of a prepared run (None for a fixed dt): checked against the
+    cost guard at the chosen step, then printed on stderr."""
+    from pantotaichi.cost import check_cost
+    choice = run.dt_choice
+    if choice is not None:
+        check_cost(run.setup, n_instances, yes, note=f"--dt auto chose {choice.dt:g} s for --tolerance "
+                                                     f"{choice.tolerance:g}: ")
+        err_console.print(f"dt auto: {choice.dt:g} s (estimated largest index error {100 * choice.estimated_error:.3g} %, "
+                          f"{choice.worst_index}; tolerance {100 * choice.tolerance:g} %)", markup=False, highlight=False,
+                          soft_wrap=True)
+    return choice
 
 
 def _execute(run, model, mcap, logger, deflection_every, params_label=None):
