@@ -14,6 +14,7 @@ problem is a one-line ``ValueError``/``OSError`` (docs/cli.md).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
