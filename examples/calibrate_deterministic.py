@@ -32,12 +32,14 @@ adverse column of Table 2 and every direction statement are held out. Stages:
    from ``reach-spec``'s optimum (it meets both stds inside SPEC §6's EI and mass): a coordinate
    search with fine steps (1/16 of each axis, halved twice, axes only) and the profiles. The
    frame factor is relative to the start (``reach-spec``'s masses), so its bounds are 1–3.5
-   divided by the factor already applied. Its optimum is ``calibrated.toml``.
+   divided by the factor already applied. Its optimum is the answer
+   (``docs/calibration/deterministic/calibrated.toml``).
 6. ``check``: the optima on three seeds (2026, 1, 2: the same statistics,
    or the baseline was not deterministic) and at dt = 0.1 ms (the time step's share).
 7. ``summary``: ``docs/calibration/deterministic/summary.json`` — each stage's optimum, J,
    residuals and cost, and the largest std reached at each speed over *every* candidate
-   evaluated, with its parameters.
+   evaluated, with its parameters — and, beside it, fit-spec's ``calibrated.toml`` and
+   ``residuals.csv`` and every stage's ``statistics.csv`` (as ``STAGE_statistics.csv``).
 
 Every stage writes ``calibrate``'s files (``calibrated.toml``, ``calibration.json``,
 ``residuals.csv``, ``candidates.csv``, ``profile.png``) and ``statistics.csv`` (every
@@ -51,6 +53,7 @@ import argparse
 import csv
 import json
 import os
+import shutil
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -71,6 +74,8 @@ DT = 2e-4
 ``check`` reruns the optima at 0.1 ms."""
 CHECK_SEEDS = (2026, 1, 2)
 STAGES = ("fit", "reach", "reach-spec", "fit-frame", "fit-spec")
+FINAL = "fit-spec"
+"""The stage whose optimum is the answer (``docs/calibration/deterministic/calibrated.toml``)."""
 SPEC_BOUNDS = {"line.bending_stiffness": "1.7e5:2.7e5:log", "line.mass_per_length": "6:8.5"}
 """Bounds of ``reach-spec``: SPEC §6's EI range, and its 7.2 kg/m (conductor rail 6.1 + 120 mm²
 wire 1.07) within ± 15 %."""
@@ -191,7 +196,11 @@ def summary(root: Path, dest: Path) -> None:
     if check.exists():
         doc["check"] = json.loads(check.read_text())
     dest.write_text(json.dumps(doc, indent=1) + "\n")
-    print(f"wrote {dest}")
+    for name in STAGES:
+        shutil.copyfile(root / name / "statistics.csv", dest.parent / f"{name}_statistics.csv")
+    for name in ("calibrated.toml", "residuals.csv"):
+        shutil.copyfile(root / FINAL / name, dest.parent / name)
+    print(f"wrote {dest} and the final stage's files beside it")
 
 
 def _short(rows: list) -> list:
