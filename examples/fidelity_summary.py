@@ -9,8 +9,8 @@ parameter set with the knee leading, the default, and trailing: ``docs/fidelity/
 each file present, ``--out/<name>.json`` keeps: the parameter hash, the seeds, the verdict
 totals, every statement's verdict, median, band, paper value, source line and (rankings) the
 share of realisations each factor ranks first, and the bands of Tables 1–2. ``orientation.json``
-puts the two orientations of each preset side by side: per statement both verdicts and medians,
-and the statements whose verdict differs.
+puts the two orientations of each preset side by side: the totals and the statements whose
+verdict differs, with both verdicts, medians and bands.
 """
 from __future__ import annotations
 
@@ -43,7 +43,7 @@ def condense(doc: dict) -> dict:
 
 
 def side_by_side(lead: dict, trail: dict) -> dict:
-    """Both orientations' verdicts per statement, and the statements whose verdict differs."""
+    """Both orientations' totals, and the statements whose verdict differs (both verdicts, medians, bands)."""
     rows = []
     for a, b in zip(lead["statements"], trail["statements"]):
         assert a["text"] == b["text"], (a["text"], b["text"])
@@ -51,8 +51,7 @@ def side_by_side(lead: dict, trail: dict) -> dict:
                      "lead": {"verdict": a["verdict"], "median": a["median"], "band": a["band"]},
                      "trail": {"verdict": b["verdict"], "median": b["median"], "band": b["band"]}})
     return {"totals": {"lead": lead["totals"], "trail": trail["totals"]},
-            "changed": [r for r in rows if r["lead"]["verdict"] != r["trail"]["verdict"]],
-            "statements": rows}
+            "changed": [r for r in rows if r["lead"]["verdict"] != r["trail"]["verdict"]]}
 
 
 def main() -> None:
