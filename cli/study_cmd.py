@@ -97,7 +97,8 @@ def _fmt_idx(d: dict) -> str:
 @study_app.command("response")
 @guarded
 def response(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-             t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES):
+             t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+             yes: bool = YES):
     """Baseline vs adverse at 120 km/h: max/min/mean/std of the total force (Table 2)."""
     from pantotaichi.studies.response import run_response
     out = run_response(_prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes))
@@ -110,7 +111,8 @@ def response(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, d
 @study_app.command("convergence")
 @guarded
 def convergence(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES):
+                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+                yes: bool = YES):
     """4 vs 8 elements per span and dt vs dt/2 (Table 3)."""
     from pantotaichi.studies.response import run_convergence
     out = run_convergence(_prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes))
@@ -121,7 +123,8 @@ def convergence(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK
 @study_app.command("sensitivity")
 @guarded
 def sensitivity(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES,
+                t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+                yes: bool = YES,
                 no_f0: bool = typer.Option(False, "--no-f0", help="leave out the F0 ±30 % check")):
     """One-factor-at-a-time l0, lk, kb, cb at ±10/20/30 % as one ensemble (§4.1)."""
     from pantotaichi.studies.sensitivity import run_sensitivity
@@ -136,12 +139,14 @@ def sensitivity(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK
 @study_app.command("optimise")
 @guarded
 def optimise(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-             t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES,
+             t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+             yes: bool = YES,
              weights: str = typer.Option("W1", "--weights", help="W1 | W2 | W3 (Table 7)")):
     """Coordinate search over l0, lk, kb, cb (§4.2; Tables 4–5)."""
     from pantotaichi.studies.objective import Weights
     from pantotaichi.studies.optimisation import run_optimisation
-    out = run_optimisation(_prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes), Weights.named(weights))["summary"]
+    cfg = _prepare(ctx, engine, quick, dt, t_end, params_spec, yes=yes)
+    out = run_optimisation(cfg, Weights.named(weights))["summary"]
     _emit(out, json_out, lambda d: ["r: " + "  ".join(f"{k} {v:+.3f}" for k, v in d["r"].items()),
                                     f"J {d['J0']:.4f} → {d['J']:.4f} ({d['J_reduction_pct']:.2f} %)",
                                     "before: " + _fmt_idx(d["table5"]["before"]),
@@ -151,7 +156,8 @@ def optimise(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, d
 @study_app.command("robustness")
 @guarded
 def robustness(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES, r: Optional[str] = R_OPT):
+               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+               yes: bool = YES, r: Optional[str] = R_OPT):
     """Friction seeds with +10 % ranking, weight sets, cross-condition (Tables 6–8)."""
     from pantotaichi.studies.objective import Weights
     from pantotaichi.studies.optimisation import DesignEvaluator
@@ -171,7 +177,8 @@ def robustness(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK,
 @study_app.command("montecarlo")
 @guarded
 def montecarlo(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES, r: Optional[str] = R_OPT,
+               t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+               yes: bool = YES, r: Optional[str] = R_OPT,
                n: int = typer.Option(1000, "--n", min=2, help="number of friction/support realisations"),
                seed: int = typer.Option(2026, "--seed", min=0, max=2**32 - 1, help="master seed of the realisations"),
                out: Optional[Path] = typer.Option(None, "--out", help="write the full result (JSON) here")):
@@ -189,7 +196,8 @@ def montecarlo(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK,
 @study_app.command("scan")
 @guarded
 def scan(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-         t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES, r: Optional[str] = R_OPT,
+         t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+         yes: bool = YES, r: Optional[str] = R_OPT,
          n: int = typer.Option(10000, "--n", min=2, help="number of designs in the ±30 % box"),
          method: str = typer.Option("sobol", "--method", help="sobol | grid"),
          out: Optional[Path] = typer.Option(None, "--out", help="write every design's result (JSON) here")):
@@ -282,7 +290,8 @@ REPRODUCE_KEYS = ("table2", "table3", "table4", "table5", "table7", "table8", "s
 
 @guarded
 def reproduce(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt: Optional[float] = DT,
-              t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS, yes: bool = YES,
+              t_end: Optional[float] = T_END, json_out: bool = JSON, params_spec: Optional[str] = PARAMS,
+              yes: bool = YES,
               out: Path = typer.Option(Path("reproduction"), "--out", help="report folder"),
               figures: bool = typer.Option(True, "--figures/--no-figures", help="draw the PNG figures"),
               budget: bool = typer.Option(True, "--budget/--no-budget", help="also the fluctuation budget and run-in"),

@@ -30,7 +30,8 @@ def _check_outputs(file, params_spec, csv_path, json_path, mcap_path) -> None:
     replace another or an input."""
     from pantotaichi.io.paths import Output, check_outputs
     from pantotaichi.sweep.sinks import params_path
-    outputs = [Output("--csv", csv_path), Output("--csv (its parameter file)", params_path(csv_path) if csv_path else None),
+    sidecar = params_path(csv_path) if csv_path is not None else None
+    outputs = [Output("--csv", csv_path), Output("--csv (its parameter file)", sidecar),
                Output("--json-out", json_path), Output("--mcap", mcap_path)]
     inputs = ([("--file", file)] if file is not None else []) + param_inputs(params_spec)
     check_outputs(outputs, inputs)
