@@ -15,8 +15,9 @@ it measures, in process CPU seconds per instance-step (all threads; this machine
   three subtractions after it) and, for comparison only, in the order farthest-first (x_{j−1}
   enters last: one multiply and one subtraction on the chain; **not** the production order,
   it changes the last bits of every result);
-- the f64 peak (``bench.peak``: numpy matmul on every core) and the memory bandwidth (numpy
-  copy of 256 MB: read + write).
+- the f64 peak (``bench.peak``: numpy matmul on every core, wall time; and per CPU second),
+  the memory bandwidth (numpy copy of 256 MB: read + write, per CPU second) and the clock
+  (a chain of dependent multiplies).
 
 Flops come from ``pantotaichi/bench/flops.py``; bytes are counted from the kernel's loops
 (module ``bytes_per_instance_step``). No ``from __future__ import annotations``: Taichi reads
@@ -165,15 +166,57 @@ def _pieces(model, lanes: int, steps: int, repeat: int = 3) -> dict:
 
 
 def stream_bandwidth(mb: int = 256, repeat: int = 5) -> float:
-    """Memory bandwidth [GB/s] of a numpy copy of ``mb`` MB (one read and one write per byte)."""
+    """Memory bandwidth per CPU second [GB/s] of a numpy copy of ``mb`` MB (one read and one
+    write per byte; one thread; CPU time, so other jobs on a shared machine do not count)."""
     a = np.ones(mb * 2**20 // 8)
     b = np.empty_like(a)
     best = np.inf
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = time.process_time()
         np.copyto(b, a)
-        best = min(best, time.perf_counter() - t)
+        best = min(best, time.process_time() - t)
     return 2 * a.nbytes / best / 1e9
+
+
+def matmul_per_core(n: int = 1024, repeat: int = 3) -> float:
+    """f64 matmul rate per CPU second [GFlop/s]: 2n³ flops over the process CPU time of all
+    BLAS threads, so a per-core figure on a shared machine."""
+    a = np.random.default_rng(0).standard_normal((n, n))
+    b = a.T.copy()
+    a @ b
+    best = np.inf
+    for _ in range(repeat):
+        t = time.process_time()
+        a @ b
+        best = min(best, time.process_time() - t)
+    return 2 * n**3 / best / 1e9
+
+
+MUL_LATENCY_CYCLES = 3
+"""Latency of a dependent f64 multiply on this CPU (AMD Zen 3, family 25: 3 cycles, AMD's
+optimisation guide), for :func:`clock_ghz`."""
+
+
+def clock_ghz(n: int = 20_000_000) -> float:
+    """The core clock [GHz] from a chain of ``n`` dependent f64 multiplies in a Taichi kernel
+    (one thread, process CPU time): n · MUL_LATENCY_CYCLES cycles."""
+    import taichi as ti
+
+    @ti.kernel
+    def chain(n: ti.i32, x0: ti.f64) -> ti.f64:
+        x = x0
+        ti.loop_config(serialize=True)
+        for _ in range(n):
+            x = x * 0.9999999999
+        return x
+
+    chain(10, 1.0)
+    best = np.inf
+    for _ in range(3):
+        t = time.process_time()
+        chain(n, 1.0)
+        best = min(best, time.process_time() - t)
+    return n * MUL_LATENCY_CYCLES / best / 1e9
 
 
 def main() -> None:
@@ -195,14 +238,20 @@ def main() -> None:
     rec.update({f"{k}_cpu_s_per_instance_step" if k != "threads" else k: v
                 for k, v in _pieces(model, args.lanes, args.steps).items()})
     if not args.no_peak:
-        rec["peak_gflops"] = measured_peak()["gflops"]
-        rec["stream_gb_per_s"] = stream_bandwidth()
+        rec["peak_gflops_wall_all_cores"] = measured_peak()["gflops"]
+        rec["matmul_gflops_per_core"] = matmul_per_core()
+        rec["stream_gb_per_s_per_core"] = stream_bandwidth()
+        rec["clock_ghz"] = clock_ghz()
     if not args.no_full:
         full = rec["full_cpu_s_per_instance_step"] = _full(model, args.lanes)
         rec["full_gflops_per_core"] = flops / full / 1e9
         rec["full_touched_gb_per_s_per_core"] = rec["bytes_per_instance_step"]["touched"] / full / 1e9
         rec["beam_share"] = rec["beam_cpu_s_per_instance_step"] / full
         rec["solves_share"] = rec["solves_cpu_s_per_instance_step"] / full
+    if "clock_ghz" in rec:      # one dof update of a substitution (4 sweeps a step) of a lane group, in cycles
+        per_update = args.lanes / (4 * n_dof) * 1e9 * rec["clock_ghz"]
+        rec["solve_cycles_per_dof_update"] = rec["solves_cpu_s_per_instance_step"] * per_update
+        rec["solve_far_first_cycles_per_dof_update"] = rec["solves_far_first_cpu_s_per_instance_step"] * per_update
     print(json.dumps(rec, indent=1))
     if args.json:
         with open(args.json, "w") as f:
