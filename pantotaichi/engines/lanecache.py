@@ -1,8 +1,9 @@
 """Which lane kernels are already compiled on this machine (the ``auto`` layout's memory).
 
 A W = 8 lane kernel costs ≈ 2 min to compile cold (docs/scheme.md, "Layout and backends"),
-once per set of compile-time constants (the pantograph's joint geometry, the contact law,
-precision, W; not its masses or kr, which are runtime values); Taichi's offline cache keeps
+once per set of compile-time constants (the pantograph's joint geometry, whether the contact
+law is damped, precision, W; not its masses or kr, nor the line or the contact stiffness, which
+are runtime values: ``taichi_engine._constants``); Taichi's offline cache keeps
 it for later processes. ``auto`` therefore uses the lanes on a kernel it knows to be
 compiled, or on a run long enough to repay a cold compile.
 
