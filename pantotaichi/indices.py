@@ -83,10 +83,11 @@ def cross_correlation(x: np.ndarray, y: np.ndarray, fs: float, max_lag: float = 
 
 
 def lowpass(x: np.ndarray, fs: float, cutoff: float = 20.0) -> np.ndarray:
-    """EN 50317-style low-pass: 4th-order Butterworth, zero phase, ``cutoff`` [Hz]."""
-    from scipy.signal import butter, sosfiltfilt   # here: scipy.signal takes ~1 s to import
-    sos = butter(4, cutoff, fs=fs, output="sos")
-    return sosfiltfilt(sos, x, axis=0)
+    """EN 50317-style low-pass: 4th-order Butterworth, zero phase, ``cutoff`` [Hz], along axis 0
+    (:func:`pantotaichi.lowpass.filtfilt`: scipy's ``sosfiltfilt`` in numpy, without the
+    1.5 s import of ``scipy.signal``)."""
+    from .lowpass import filtfilt
+    return filtfilt(x, fs, cutoff, order=4)
 
 
 def acceptance(total: np.ndarray, sample_rate: float) -> dict:
