@@ -130,6 +130,7 @@ def calibrate(
     check_options(ctx)
     check_outputs([Output("--out", out, True, FILES)], [("TARGETS", targets)] + param_inputs(params))
     tg = load_targets(targets)
+    check_options(ctx, cases_without_seeds=sum(c.height_seeds is None for c in tg.cases))
     setup = CalibrationSetup(
         tg, parse_free_list(free or tg.free), load(params), n_seeds=seeds, objective=objective, n_scan=n_scan,
         scan_seed=scan_seed, refine=refine, refine_steps=refine_steps, refine_passes=refine_passes,

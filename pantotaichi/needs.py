@@ -40,8 +40,11 @@ NEEDS = (
          lambda v: v.get("viewer") in (None, "none", "save")),
     Need("log_instances", "a Rerun viewer (--viewer save|serve|spawn or --rrd)",
          lambda v: v.get("viewer") not in (None, "none") or v.get("rrd") is not None),
-    Need("deflection_every", "--mcap (it thins the archive's beam snapshots)", lambda v: v.get("mcap") is not None),
+    Need("deflection_every", "--mcap and beam snapshots, --snapshot-every above 0 (it thins the archive's "
+         "snapshots)", lambda v: v.get("mcap") is not None and v.get("snapshot_every", 1) != 0),
     Need("rows", "the table (not --json, which prints every row as JSON)", lambda v: not v.get("json_stdout")),
+    Need("seeds", "a targets case that lists no seeds of its own (every case of this file does)",
+         lambda v: v.get("cases_without_seeds", 1) > 0),
     Need("refine_steps", "--refine (the coordinate search)", lambda v: v.get("refine", True)),
     Need("refine_passes", "--refine (the coordinate search)", lambda v: v.get("refine", True)),
     Need("diagonals", "--refine (the coordinate search)", lambda v: v.get("refine", True)),

@@ -28,7 +28,7 @@ from pantotaichi.model.spec import SPEC_RANGES
 from pantotaichi.params import Range, field_info
 
 ROOT = Path(__file__).resolve().parents[1]
-TARGETS = ROOT / "examples" / "calibration" / "line_test.toml"
+TARGETS = ROOT / "examples" / "calibration" / "paper_tables_1_2.toml"    # its cases list no seeds: --seeds is used
 NUMPY = ["--engine", "numpy"]
 EXAMPLES = settings(max_examples=3, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
@@ -159,6 +159,19 @@ def test_bad_option_value_is_one_line_and_writes_nothing(command, option, valid,
     check()
 
 
+CONTEXTS = sorted({tuple(map(str, c)) for c, *_ in OPTIONS if "dask" not in c})
+
+
+@pytest.mark.parametrize("command", CONTEXTS, ids=[" ".join(c[:2]) for c in CONTEXTS])
+def test_each_command_above_reaches_the_engine_when_its_values_are_valid(command, tmp_path, monkeypatch):
+    """The control: without a bad value each command passes every check (and reaches the engine,
+    which the fixture turns into an AssertionError), so each refusal above is the bad value's."""
+    from cli_refusal import invoke
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(AssertionError, match="simulated"):
+        invoke(list(command))
+
+
 # ---------------------------------------------------------------- file fields
 TOML_WRONG = st.sampled_from(["nan", "inf", "-inf", '"abc"', '""', "true", "[1.0]", "{ a = 1 }"])
 """TOML values no numeric field takes: non-finite numbers and wrong types."""
@@ -197,6 +210,8 @@ def test_bad_sweep_file_field(name):
 
     @EXAMPLES
     @given(value=file_value(valid, integer, huge))
+    @example(value="inf")
+    @example(value="nan")
     def check(value):
         refused(["sweep", "--file", "s.toml", "--csv", "s.csv"], {"s.toml": template.format(v=value)})
     check()
@@ -213,13 +228,16 @@ def test_bad_parameter_file_field(group, name):
 
     @EXAMPLES
     @given(value=file_value(valid, integer, True))
+    @example(value="inf")
+    @example(value="nan")
     def check(value):
         refused(["run", *NUMPY, "--params", "p.toml", "--mcap", "r.mcap"],
                 {"p.toml": f"[{group}]\n{name} = {value}\n"})
     check()
 
 
-TARGET_CASE = ('[[case]]\nname = "c"\nspeed = {speed}\nt_end = {t_end}\nwindow_start = {window}\n'
+TARGET_CASE = ('[free]\n"line.wire_irregularity_rms" = "0:4e-3"\n'
+               '[[case]]\nname = "c"\nspeed = {speed}\nt_end = {t_end}\nwindow_start = {window}\n'
                'seeds = [{seeds}]\n[case.statistics]\nstd = {{ value = {value}, weight = {weight}, '
                'tolerance = {tolerance}, scale = {scale} }}\n')
 TARGET_FIELDS = {   # field → (its value in a valid case, its range, integer?, huge refused?)
@@ -239,10 +257,34 @@ def test_bad_targets_file_field(name):
 
     @EXAMPLES
     @given(value=file_value(valid, integer, huge))
+    @example(value="inf")
+    @example(value="nan")
     def check(value):
         text = TARGET_CASE.format(**dict(case, **{name: value}))
         refused(["calibrate", "t.toml", *NUMPY, "--out", "cal"], {"t.toml": text})
     check()
+
+
+VALID_FILES = {   # the files above with valid values: they get through every check to the engine
+    "sweep": (["sweep", "--file", "s.toml", "--dt", "2e-4", "--t-end", "3.02", "--no-progress"],
+              {"s.toml": SWEEP_FILES["params.dotted"][0].format(v="8.5")}),
+    "params": (["run", *NUMPY, "--params", "p.toml", "--t-end", "3.21"], {"p.toml": "[line]\nspan = 8.5\n"}),
+    "targets": (["calibrate", "t.toml", *NUMPY, "--no-progress"],
+                {"t.toml": TARGET_CASE.format(**{k: v[0] for k, v in TARGET_FIELDS.items()})}),
+}
+
+
+@pytest.mark.parametrize("name", list(VALID_FILES))
+def test_the_valid_files_reach_the_engine(name, tmp_path, monkeypatch):
+    """The control: with valid values the same commands pass every check (and reach the engine,
+    which the fixture turns into an AssertionError), so a refusal above is the bad value's."""
+    from cli_refusal import invoke
+    argv, files = VALID_FILES[name]
+    for fname, text in files.items():
+        (tmp_path / fname).write_text(text)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(AssertionError, match="simulated"):
+        invoke(argv)
 
 
 @EXAMPLES

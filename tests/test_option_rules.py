@@ -30,6 +30,7 @@ IGNORED = [
     ([*RUN, "--viewer", "spawn", "--rrd", "x.rrd"], "--rrd needs --viewer save"),
     ([*RUN, "--log-instances", "0"], "--log-instances needs a Rerun viewer"),
     (["run", *NUMPY, "--deflection-every", "2"], "--deflection-every needs --mcap"),
+    ([*RUN, "--snapshot-every", "0", "--deflection-every", "2"], "--deflection-every needs --mcap and beam snapshots"),
     ([*SWEEP, "--scheduler", "tcp://127.0.0.1:1"], "--scheduler needs --executor dask"),
     ([*SWEEP, "--workers", "3"], "--workers needs --executor dask"),
     ([*SWEEP, "--executor", "dask", "--scheduler", "tcp://127.0.0.1:1", "--workers", "3"], "--workers needs"),
@@ -40,6 +41,7 @@ IGNORED = [
     (["study", "response", "--engine", "reference", "--quick", "--dt", "1e-4"], "--dt needs an ensemble engine"),
     (["calibrate", TARGETS, *NUMPY, "--precision", "f32"], "precision f32 needs the taichi engine"),
     (["calibrate", TARGETS, *NUMPY, "--no-refine", "--refine-steps", "2"], "--refine-steps needs --refine"),
+    (["calibrate", TARGETS, *NUMPY, "--seeds", "2"], "--seeds needs a targets case that lists no seeds"),
     (["calibrate", TARGETS, *NUMPY, "--profile-points", "0", "--profile-tolerance", "0.02"],
      "--profile-tolerance needs --profile-points above 0"),
 ]

@@ -21,7 +21,8 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 # 0.05 s of running at 0.2 ms: 250 steps per instance instead of 3000
 SHORTER = {"run": ["--t-end", "3.05", "--window-start", "3.02", "--dt", "2e-4"],
            "sweep": ["--t-end", "3.05", "--window-start", "3.02", "--dt", "2e-4", "--no-progress"],
-           "calibrate": ["--n-scan", "4", "--no-refine", "--profile-points", "3", "--seeds", "1",
+           # no --seeds: the tour's targets file lists its own seeds (a --seeds would be refused as unused)
+           "calibrate": ["--n-scan", "4", "--no-refine", "--profile-points", "3",
                          "--elements-per-span", "2", "--dt", "2e-4", "--no-progress"]}
 
 
