@@ -6,8 +6,9 @@ Public surface: :func:`build_model`, :class:`InstanceSpec`, :class:`Timeline`,
 The names are exported lazily (PEP 562 ``__getattr__``): importing a subpackage (the CLI's
 ``--help``, ``pantotaichi.params``) does not load the model, scipy or Taichi.
 """
-import importlib as _importlib
 import os as _os
+
+from ._lazy import lazy_exports as _lazy_exports
 
 # Taichi prints banners on stdout and looks for updates online: stdout carries results.
 _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
@@ -26,15 +27,4 @@ _EXPORTS = {
 __all__ = [*_EXPORTS, "__version__"]
 
 
-def __getattr__(name: str):
-    """Import the module of a public name on first use (and keep the name here)."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(_importlib.import_module(module, __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = _lazy_exports(__name__, _EXPORTS, globals())

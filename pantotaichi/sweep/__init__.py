@@ -4,7 +4,7 @@ execution through the ensemble runner (:mod:`.run`) and the outputs (:mod:`.sink
 
 Imports go one way: grammar ← checks ← plan; run ← sinks; none of them imports the CLI.
 """
-import importlib as _importlib
+from .._lazy import lazy_exports as _lazy_exports
 
 # Exported lazily (PEP 562): ``pantotaichi params`` uses :mod:`.sinks` without loading the
 # ensemble runner, the model and scipy.
@@ -14,11 +14,4 @@ _EXPORTS = {"SWEEP_PARAMETERS": ".grammar", "parse_axis": ".grammar",
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str):
-    """Import the module of a public name on first use."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(_importlib.import_module(module, __name__), name)
-    globals()[name] = value
-    return value
+__getattr__, __dir__ = _lazy_exports(__name__, _EXPORTS, globals())
