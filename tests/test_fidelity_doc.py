@@ -48,7 +48,11 @@ def test_verdict_table_matches_the_runs():
 def test_runs_use_32_seeds_and_their_orientation(name):
     run = _run(name)
     assert run["seeds"] == SEEDS
-    assert all(s["seeds"] == SEEDS for s in run["statements"])
+    # the coordinate search (Table 4: the four r signs) and Table 3 run on the reference
+    # realisation only (docs/claims.md), every other statement on all S
+    single = {s["text"] for s in run["statements"] if s["seeds"] == 1}
+    assert len(single) == 5 and all(t.startswith(("r_", "refinement")) for t in single)
+    assert all(s["seeds"] == SEEDS for s in run["statements"] if s["text"] not in single)
     assert run["params"]["knee_direction"] == (1.0 if name.endswith("lead") else -1.0)
     t = run["totals"]
     assert t["held"] + t["contradicted"] + t["unresolved"] == t["total"] == len(run["statements"])
