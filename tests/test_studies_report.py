@@ -40,23 +40,32 @@ def test_directions_flag_sign_changes():
 
 
 def test_directions_of_the_committed_report():
-    """The 28 direction statements of the paper, counted on the committed report
-    (docs/report/summary.json, line-test preset, one realisation): 22 hold; the six that fail
-    are the ones docs/studies.md names."""
+    """The committed report (docs/report/summary.json, line-test preset, S = 32 realisations,
+    issue 18): its verdicts by count, the named contradicted and unresolved sets among the
+    paper's 28 direction statements (docs/fidelity.md), the reference realisation's sign test
+    (22 of 28, the six docs/studies.md names), and the verdicts recomputed from the stored
+    realisations equal the stored ones."""
     import json
     from pathlib import Path
-    from pantotaichi.studies.directions import directions_of_summary
+    from pantotaichi.studies.directions import directions, directions_of_summary
     summary = json.loads((Path(__file__).resolve().parents[1] / "docs/report/summary.json").read_text())
     d = directions_of_summary(summary)
+    assert d["seeds"] == 32 and len(summary["realisations"]) == 32
+    assert (d["held"], d["contradicted"], d["unresolved"], d["total"]) == (35, 8, 19, 62)
     first = d["statements"][:28]
-    assert d["seeds"] == 1 and sum(s["holds"] for s in first) == 22
-    assert all(s["verdict"] == ("holds" if s["holds"] else "contradicted") for s in first)
+    by = {v: {s["text"] for s in first if s["verdict"] == v} for v in ("holds", "contradicted", "unresolved")}
+    assert len(by["holds"]) == 19
+    assert by["contradicted"] == {"kb ranks first for η_U [%]", "trend of η_U [%] in cb has sign -1",
+                                  "r_cb has the paper's sign (+0.050)"}
+    assert by["unresolved"] == {"adverse raises the force std", "adverse raises the max force",
+                                "lk ranks first for η_φ [deg]", "kb ranks first for η_σ [N]",
+                                "trend of η_φ [deg] in kb has sign +1", "trend of η_σ [N] in cb has sign -1"}
+    # the reference realisation (seeds 2026) alone: the single-realisation sign test of before
     failing = {s["text"] for s in first if not s["holds"]}
     assert failing == {"adverse raises the max force", "kb ranks first for η_σ [N]", "kb ranks first for η_U [%]",
                        "trend of η_σ [N] in cb has sign -1", "trend of η_U [%] in cb has sign -1",
                        "r_cb has the paper's sign (+0.050)"}
-    # a summary written before issue 18 lacks the new statements' runs: they read unresolved
-    missing = [s for s in d["statements"][28:] if s["seeds"] == 0]
-    assert missing and all(s["verdict"] == "unresolved" for s in missing)
+    again = directions(summary["realisations"])
+    assert [s["verdict"] for s in again["statements"]] == [s["verdict"] for s in d["statements"]]
     adverse_std = d["statements"][0]
     assert adverse_std["text"] == "adverse raises the force std" and adverse_std["paper"] == pytest.approx(25.66, abs=0.01)
