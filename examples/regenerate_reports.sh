@@ -5,6 +5,8 @@
 # Run from the repository root, after every other change of the code has landed:
 #
 #     nice bash examples/regenerate_reports.sh     # 6 reproduce runs; at S = 16 each took 125–135 s of CPU
+#     # at S = 32 (2026-12-17, 2-core machine, load 5–9): 97–116 s of wall each with the knee leading,
+#     # 349–405 s with it trailing (wall_s of each run, docs/fidelity.md)
 #
 # The two reports write OUT/report.md, OUT/summary.json and the figures; every run's --json goes
 # to $TMP/NAME.json (uncommitted: large) and examples/fidelity_summary.py condenses them into the
