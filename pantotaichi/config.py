@@ -45,6 +45,13 @@ SWEEP_CHUNK_SIZE = 256
 outputs often and to lose little to an interrupt (``pantotaichi.sweep.plan.SWEEP_ENGINE``)."""
 
 
+WINDOW_BEHIND = 48
+WINDOW_AHEAD = 48
+"""Default size of the sliding window (``EngineConfig.window``): spans behind the rear contact
+and beyond the front one; the indices within 1e-6 of the whole line's at this size
+(docs/scheme.md "Sliding window", ``tests/test_window.py``)."""
+
+
 def check_setting(f, value) -> None:
     """One-line ``ValueError`` unless ``value`` is valid for settings field ``f`` (its metadata)."""
     check_field(f.name, value, f.metadata)
@@ -94,6 +101,13 @@ class EngineConfig:
     divergence_force: float = setting(1e5, "N", "|F| above this flags an instance as diverged "
                                       "(engines/divergence.py)", _POSITIVE)
     check_stability: bool = True  # refuse a dt above the stability limit before running
+    window: bool = False  # integrate a sliding window of spans around the pantograph (docs/scheme.md)
+    window_behind: int = setting(WINDOW_BEHIND, "spans", "sliding window: whole spans kept behind the rear contact",
+                                 Range(1, 10_000), integer=True)
+    window_ahead: int = setting(WINDOW_AHEAD, "spans", "sliding window: whole spans kept beyond the front contact",
+                                Range(1, 10_000), integer=True)
+    window_shift: int = setting(1, "spans", "sliding window: spans the window moves on at a time",
+                                Range(1, 10_000), integer=True)
     reference: ReferenceConfig = ReferenceConfig()   # the reference path's scipy settings
 
     def __post_init__(self):

@@ -32,6 +32,9 @@ def simulate(model, engine: str = "taichi", config=None, *, extended: bool = Fal
     checked on the ensemble's extreme instances) before anything runs. ``plan``: the
     :class:`~pantotaichi.engines.common.StepPlan` of a run prepared by the ensemble runner
     (engine and settings checked, dt chosen, the plan built once for every chunk).
+
+    ``config.window``: the ensemble engines integrate a sliding window of spans around the
+    pantograph instead of the whole line (:mod:`.window`); the reference path ignores it.
     """
     if engine not in ENGINES:
         from ..inputs import check_name
@@ -56,6 +59,13 @@ def simulate(model, engine: str = "taichi", config=None, *, extended: bool = Fal
         plan = step_plan(model.timeline, config.dt)
     elif plan.dt != config.dt:
         raise ValueError(f"internal: a step plan of dt = {plan.dt:g} s for settings of dt = {config.dt} s")
+    if config.window:            # a sliding window of spans (engines/window.py); checks its own dt
+        from .window import simulate_windowed
+        if engine == "taichi":
+            from .taichi_debuginfo import install
+            install()
+        return simulate_windowed(model, engine, config, extended=extended, progress=progress, on_chunk=on_chunk,
+                                 plan=plan)
     if config.check_stability:
         from .stability import check_time_step
         check_time_step(model, config.dt)

@@ -41,6 +41,9 @@ class LineMesh:
     origin: float = 0.0
     """Position along the surveyed line of node 0 [m]: mesh coordinate x ↔ line position
     origin + x (0 for the built-in line)."""
+    joint_x: np.ndarray | None = None
+    """Rail-joint positions [m, mesh coordinates] whose point masses are in ``mass_band``
+    (what a sliding window of spans, ``model/window.py``, carries over to its sub-line)."""
 
     @property
     def uniform(self) -> bool:
@@ -251,12 +254,13 @@ def _assemble(params: LineParams, nodes: _Nodes) -> LineMesh:
     clamp = params.support_mass if nodes.clamp_mass is None else nodes.clamp_mass
     mb[0, nodes.support_dof] += clamp
     fg[nodes.support_dof] -= clamp * G
-    for xj in _joints(params, nodes, mesh):
+    joints = _joints(params, nodes, mesh)
+    for xj in joints:
         e, xi, le = mesh.locate(xj)
         nv = beam.shape_functions(xi, le)
         beam.add_element_band(mb, int(e), params.joint_mass * np.outer(nv, nv))
         fg[2 * e: 2 * e + 4] -= params.joint_mass * G * nv
-    return mesh
+    return replace(mesh, joint_x=np.asarray(joints, float))
 
 
 def _joints(params: LineParams, nodes: _Nodes, mesh: LineMesh) -> np.ndarray:

@@ -1,0 +1,179 @@
+"""The sliding window of spans (issue 19 item 4, docs/scheme.md "Sliding window"): the
+ensemble engines integrate a window of whole spans around the pantograph; spans ahead join at
+rest in the start state, spans behind are dropped. Its size is an accuracy setting: the indices
+converge to the whole line's as it grows, and at the default size they are within 1e-6."""
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from pantotaichi.config import WINDOW_AHEAD, WINDOW_BEHIND, EngineConfig
+from pantotaichi.engines import simulate
+from pantotaichi.engines.common import step_plan
+from pantotaichi.indices import INDEX_KEYS
+from pantotaichi.model import InstanceSpec, Timeline, build_model
+from pantotaichi.model.window import WindowSize, carve, move_state, plan_segments
+from pantotaichi.params import KMH, Parameters
+
+CFG = EngineConfig(snapshot_every=0, check_stability=False)
+SHORT = Timeline(t_end=3.4, window_start=3.2)
+
+
+def windowed(behind, ahead, shift=1, config=CFG):
+    return replace(config, window=True, window_behind=behind, window_ahead=ahead, window_shift=shift)
+
+
+def long_lead(lead: int) -> Parameters:
+    """The default parameters with ``lead`` spans of line behind the start (so the window's
+    rear cut acts from the first spans of travel on)."""
+    p = Parameters()
+    return replace(p, line=replace(p.line, lead_spans=lead))
+
+
+def relative_changes(a, b) -> dict:
+    return {k: abs(a.indices[k] - b.indices[k]) / abs(b.indices[k]) for k in INDEX_KEYS}
+
+
+def test_a_window_as_long_as_the_line_is_the_whole_line():
+    """A window that holds the whole line for the whole run is one segment on the line's own
+    model: bitwise the run without a window."""
+    m = build_model([InstanceSpec(scenario="adverse")], elements_per_span=2, timeline=SHORT)
+    full = simulate(m, "taichi", CFG)[0]
+    w = simulate(m, "taichi", windowed(100, 100))[0]
+    assert w.meta["window"]["segments"] == 1 and w.meta["window"]["max_dofs"] == m.line.n_dof
+    assert np.array_equal(w.strip_force, full.strip_force)
+    assert np.array_equal(w.contact_position, full.contact_position)
+    assert all(w.indices[k] == full.indices[k] for k in INDEX_KEYS)
+
+
+def test_segments_hold_the_contacts_with_the_window_around_them():
+    """Every step of the run lies in one segment; each segment ends on a sample boundary; its
+    window holds ≥ ``behind`` whole spans behind the rear contact (at its start) and ≥ ``ahead``
+    beyond the front one (at its end), unless cut by the line's ends; it moves by ``shift``."""
+    m = build_model([InstanceSpec(), InstanceSpec(l0=0.3)], long_lead(12), elements_per_span=2,
+                    timeline=Timeline(t_end=5.0, window_start=3.2), n_spans=60)
+    plan = step_plan(m.timeline, 1e-4)
+    size = WindowSize(6, 5, 2)
+    segs = plan_segments(m, plan, size)
+    assert segs[0].step0 == 0 and sum(s.n_steps for s in segs) == plan.n_steps
+    assert all(a.step0 + a.n_steps == b.step0 for a, b in zip(segs, segs[1:]))
+    assert all(s.step0 % plan.rec_every == 0 for s in segs)
+    x = m.line.support_x
+    for s in segs:
+        t0, t1 = plan.time(s.step0), plan.time(s.step0 + s.n_steps)
+        rear = np.min(m.s0 + m.speed[:, None] * max(t0 - m.timeline.t_run, 0) + m.offsets)
+        front = np.max(m.s0 + m.speed[:, None] * max(t1 - m.timeline.t_run, 0) + m.offsets)
+        assert x[s.first] <= rear - size.behind * 8.0 + 1e-9 or s.first == 0
+        assert x[s.last] >= front + size.ahead * 8.0 - 1e-9 or s.last == len(x) - 1
+    assert [b.first - a.first for a, b in zip(segs, segs[1:])] == [2] * (len(segs) - 1)
+
+
+def test_a_carved_window_is_the_lines_own_spans():
+    """The window's mesh is assembled from the whole line's elements, supports and rail joints:
+    away from its two cut ends its M_c and K_c rows are the whole line's; its rest state,
+    profiles and start are the whole line's over its dofs, supports and samples."""
+    m = build_model([InstanceSpec(scenario="adverse")], elements_per_span=4, n_spans=30)
+    sub, xa = carve(m, 5, 17)
+    assert xa == 40.0 and sub.line.n_supports == 13 and sub.line.origin == 40.0
+    d0 = int(m.line.support_dof[5])
+    inner = slice(4, sub.line.n_dof - 4)
+    whole = slice(d0 + 4, d0 + sub.line.n_dof - 4)
+    assert np.allclose(sub.line.mass_band[:, inner], m.line.mass_band[:, whole], rtol=1e-14, atol=0)
+    assert np.array_equal(sub.line.beam_stiffness_band[:, inner], m.line.beam_stiffness_band[:, whole])
+    assert np.array_equal(sub.line.joint_x + xa, m.line.joint_x[(m.line.joint_x >= 40) & (m.line.joint_x <= 136)])
+    assert np.array_equal(sub.qc0, m.qc0[:, d0:d0 + sub.line.n_dof])
+    assert sub.s0 == m.s0 - 40.0 and np.array_equal(sub.mu[:, :10], m.mu[:, 160:170])
+    # at rest in the start state, the window is in the whole line's equilibrium: K_w (q_c0 − q_c0) = 0
+    # by construction, and the start state's dofs are the whole line's
+    assert np.array_equal(sub.qc_start, m.qc_start[:, d0:d0 + sub.line.n_dof])
+
+
+def test_moving_on_carries_kept_dofs_and_adds_spans_at_rest():
+    m = build_model([InstanceSpec()], elements_per_span=2, n_spans=20)
+    rng = np.random.default_rng(1)
+    old, new = (2, 10), (4, 13)
+    d = 2 * 2 * (10 - 2) + 2
+    state = (m.q_start, m.q_start * 0, rng.normal(size=(1, d)), rng.normal(size=(1, d)))
+    qp, vp, qc, vc = move_state(m, state, old, new)
+    assert qc.shape == (1, 2 * 2 * 9 + 2)
+    kept = slice(0, 2 * 2 * 6 + 2)          # supports 4..10 of the old window
+    assert np.array_equal(qc[:, kept], state[2][:, 8:8 + 26]) and np.array_equal(vc[:, kept], state[3][:, 8:8 + 26])
+    assert np.array_equal(qc[:, 26:], m.qc_start[:, 40 + 26:40 + qc.shape[1]]) and not vc[:, 26:].any()
+
+
+@pytest.fixture(scope="module")
+def convergence():
+    """The default protocol (2 s of running at 120 km/h, adverse), coarse mesh, on a line with
+    80 spans behind the start and ~90 beyond the end: both cuts of the window act."""
+    m = build_model([InstanceSpec(scenario="adverse")], long_lead(80), elements_per_span=2, n_spans=170)
+    full = simulate(m, "taichi", CFG)[0]
+    sizes = (16, 32, None)
+    out = {}
+    for n in sizes:
+        b, a = (WINDOW_BEHIND, WINDOW_AHEAD) if n is None else (n, n)
+        w = simulate(m, "taichi", windowed(b, a))[0]
+        out[n] = (max(relative_changes(w, full).values()), w.meta["window"])
+    return out
+
+
+def test_indices_converge_with_the_window_size(convergence):
+    # measured (docs/scheme.md "Sliding window"): worst relative change of the indices vs the
+    # whole line 1.1e-3 at 16 + 16 spans, 1.7e-5 at 32 + 32, 1.6e-8 at the default 48 + 48
+    worst = {n: v[0] for n, v in convergence.items()}
+    assert worst[16] > worst[32] > worst[None]
+    assert worst[None] <= 1e-6
+    assert convergence[None][1]["segments"] > 1 and convergence[None][1]["max_dofs"] < convergence[None][1]["line_dofs"]
+
+
+def test_numpy_engine_runs_the_same_windows():
+    """The numpy engine steps the same window models: its histories equal the Taichi engine's
+    to the step-parity tolerance (docs/scheme.md: 1e-12 of the largest entry per step)."""
+    m = build_model([InstanceSpec(scenario="adverse")], long_lead(4), elements_per_span=1,
+                    timeline=Timeline(t_end=3.3, window_start=3.2), n_spans=16)
+    cfg = windowed(2, 2, config=replace(CFG, dt=5e-4))
+    a, b = simulate(m, "taichi", cfg)[0], simulate(m, "numpy", cfg)[0]
+    assert a.meta["window"]["segments"] >= 2
+    assert np.max(np.abs(a.strip_force - b.strip_force)) <= 1e-9 * np.max(np.abs(a.strip_force))
+    assert np.array_equal(a.contact_position, b.contact_position) or \
+        np.max(np.abs(a.contact_position - b.contact_position)) < 1e-12
+
+
+def test_instances_at_other_speeds_get_their_own_windows():
+    """Each speed runs its own windows: an ensemble of two speeds gives each instance its
+    results alone, bitwise."""
+    specs = [InstanceSpec(speed=120 * KMH, scenario="adverse"), InstanceSpec(speed=80 * KMH, scenario="adverse")]
+    m = build_model(specs, long_lead(6), elements_per_span=1, timeline=SHORT, n_spans=24)
+    cfg = windowed(3, 3)
+    both = simulate(m, "taichi", cfg)
+    for i in range(2):
+        alone = simulate(m.subset([i]), "taichi", cfg)[0]
+        assert np.array_equal(both[i].strip_force, alone.strip_force)
+        assert all(both[i].indices[k] == alone.indices[k] for k in INDEX_KEYS)
+
+
+def test_per_step_work_does_not_grow_with_the_line():
+    """The dofs a step integrates are the window's: the same on a 200 m, a 2 km and a 20 km
+    line (a window that fits in 200 m: 6 spans behind, 12 ahead), and on 2 km and 20 km at
+    the default size; without the window they grow with the line."""
+    tl = Timeline(t_end=6.0, window_start=3.2)
+
+    def window_dofs(n_spans, size):
+        m = build_model([InstanceSpec()], elements_per_span=4, timeline=tl, n_spans=n_spans)
+        segs = plan_segments(m, step_plan(tl, 1e-4), size)
+        return m.line.n_dof, max(carve(m, s.first, s.last)[0].line.n_dof for s in segs)
+
+    small = WindowSize(6, 12)
+    lines = {n: window_dofs(n, small) for n in (25, 250, 2500)}
+    assert lines[25][1] == lines[250][1] == lines[2500][1] < lines[25][0] < lines[250][0] < lines[2500][0]
+    default = WindowSize(WINDOW_BEHIND, WINDOW_AHEAD)
+    assert window_dofs(250, default)[1] == window_dofs(2500, default)[1] < 2002
+
+
+def test_off_grid_window_is_refused():
+    """A window must start on the μ/roughness sample grid (the kernels read the profiles at
+    the mesh coordinate): a line whose supports are not on it is refused with one line."""
+    p = Parameters()
+    p = replace(p, line=replace(p.line, span=8.1))
+    m = build_model([InstanceSpec()], p, elements_per_span=1, n_spans=20)
+    with pytest.raises(ValueError, match="sample grid"):
+        carve(m, 3, 10)
