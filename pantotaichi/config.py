@@ -47,8 +47,10 @@ outputs often and to lose little to an interrupt (``pantotaichi.sweep.plan.SWEEP
 
 WINDOW_BEHIND = 48
 WINDOW_AHEAD = 48
+WINDOW_SHIFT = 2
 """Default size of the sliding window (``EngineConfig.window``): spans behind the rear contact
-and beyond the front one; the indices within 1e-6 of the whole line's at this size
+and beyond the front one, and the spans it moves on at a time (each move costs ≈ 25 ms of
+host work on the Taichi engine); the indices within 1e-6 of the whole line's at this size
 (docs/scheme.md "Sliding window", ``tests/test_window.py``)."""
 
 
@@ -106,7 +108,7 @@ class EngineConfig:
                                  Range(1, 10_000), integer=True)
     window_ahead: int = setting(WINDOW_AHEAD, "spans", "sliding window: whole spans kept beyond the front contact",
                                 Range(1, 10_000), integer=True)
-    window_shift: int = setting(1, "spans", "sliding window: spans the window moves on at a time",
+    window_shift: int = setting(WINDOW_SHIFT, "spans", "sliding window: spans the window moves on at a time",
                                 Range(1, 10_000), integer=True)
     reference: ReferenceConfig = ReferenceConfig()   # the reference path's scipy settings
 

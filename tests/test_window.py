@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pantotaichi.config import WINDOW_AHEAD, WINDOW_BEHIND, EngineConfig
+from pantotaichi.config import WINDOW_AHEAD, WINDOW_BEHIND, WINDOW_SHIFT, EngineConfig
 from pantotaichi.engines import simulate
 from pantotaichi.engines.common import step_plan
 from pantotaichi.indices import INDEX_KEYS
@@ -98,7 +98,7 @@ def test_moving_on_carries_kept_dofs_and_adds_spans_at_rest():
     assert qc.shape == (1, 2 * 2 * 9 + 2)
     kept = slice(0, 2 * 2 * 6 + 2)          # supports 4..10 of the old window
     assert np.array_equal(qc[:, kept], state[2][:, 8:8 + 26]) and np.array_equal(vc[:, kept], state[3][:, 8:8 + 26])
-    assert np.array_equal(qc[:, 26:], m.qc_start[:, 40 + 26:40 + qc.shape[1]]) and not vc[:, 26:].any()
+    assert np.array_equal(qc[:, 26:], m.qc_start[:, 16 + 26:16 + qc.shape[1]]) and not vc[:, 26:].any()   # dof 16: support 4
 
 
 @pytest.fixture(scope="module")
@@ -110,9 +110,10 @@ def convergence():
     sizes = (16, 32, None)
     out = {}
     for n in sizes:
-        b, a = (WINDOW_BEHIND, WINDOW_AHEAD) if n is None else (n, n)
-        w = simulate(m, "taichi", windowed(b, a))[0]
+        cfg = replace(CFG, window=True) if n is None else windowed(n, n)     # None: the default size
+        w = simulate(m, "taichi", cfg)[0]
         out[n] = (max(relative_changes(w, full).values()), w.meta["window"])
+    print({n: f"{v[0]:.2e}" for n, v in out.items()})
     return out
 
 
@@ -165,7 +166,7 @@ def test_per_step_work_does_not_grow_with_the_line():
     small = WindowSize(6, 12)
     lines = {n: window_dofs(n, small) for n in (25, 250, 2500)}
     assert lines[25][1] == lines[250][1] == lines[2500][1] < lines[25][0] < lines[250][0] < lines[2500][0]
-    default = WindowSize(WINDOW_BEHIND, WINDOW_AHEAD)
+    default = WindowSize(WINDOW_BEHIND, WINDOW_AHEAD, WINDOW_SHIFT)
     assert window_dofs(250, default)[1] == window_dofs(2500, default)[1] < 2002
 
 

@@ -12,7 +12,7 @@ import numpy as np
 from ..model.window import Segment
 from .common import CHANNELS
 from .taichi_engine import _kernels, _layout, _slots, _stride
-from .taichi_kernels.arrays import ArraySources, Launch, allocate
+from .taichi_kernels.arrays import LANES, REAL, ArraySources, Launch, arrays_of
 from .taichi_kernels.layout import OutputRow
 
 
@@ -24,6 +24,35 @@ class TaichiRunner:
         self.config, self.plan = config, plan
         self.lanes = None
         self.meta = {"precision": config.precision}
+        self.held = {}     # name → (contents, ti.ndarray, written by the kernel) of the last segment
+
+    def _arrays(self, sources, real, given: dict) -> dict:
+        """The ``advance`` arrays of a segment, as ``arrays.allocate`` fills them (``given``:
+        contents by name instead of the declared fill), reusing the last segment's ndarray of
+        every array whose shape is the same and writing it only where its contents may differ
+        (a window moved on by whole periods of the line's layout has the same matrices; each
+        ``from_numpy`` is a Taichi launch, ≈ 1 ms of Python). The output rows and snapshots
+        are written by the kernel before they are read, so they are never refilled."""
+        import taichi as ti
+        np_real = np.float64 if real == ti.f64 else np.float32
+        out = {}
+        for a in arrays_of("advance"):
+            data = np.asarray(given[a.name] if a.name in given else a.fill(sources))
+            if a.kind == LANES:
+                data = sources.slots.to_lanes(data)
+            data = data.astype(np_real if a.kind in (LANES, REAL) else np.int32)
+            old = self.held.get(a.name)
+            if old is not None and old[0].shape == data.shape:
+                nd = old[1]
+                if a.name not in _KERNEL_OUTPUTS and (old[2] or not np.array_equal(old[0], data)):
+                    nd.from_numpy(data)
+            else:
+                nd = (ti.Vector.ndarray(data.shape[2], real, shape=data.shape[:2]) if a.kind == LANES else
+                      ti.ndarray(dtype=real if a.kind == REAL else ti.i32, shape=data.shape))
+                nd.from_numpy(data)
+            self.held[a.name] = (data, nd, a.name in _KERNEL_WRITES)
+            out[a.name] = nd
+        return out
 
     def _kernels(self, model):
         work = model.n_instances * self.plan.n_steps
@@ -41,10 +70,8 @@ class TaichiRunner:
         slots = _slots(model, self.lanes)
         per_launch = max(plan.rec_every, (max(self.config.steps_per_launch, 1) // plan.rec_every) * plan.rec_every)
         sources = ArraySources(model, tuple(state), slots, plan.dt, per_launch // plan.rec_every, 1)
-        arrays = allocate("advance", sources, kern.real)
-        arrays["alive"].from_numpy(alive[slots.slots].astype(np.int32))
-        arrays["failed_step"].from_numpy(failed[slots.slots].astype(np.int32))
-        pack = kern.advance_arrays(**arrays)
+        given = {"alive": alive[slots.slots].astype(np.int32), "failed_step": failed[slots.slots].astype(np.int32)}
+        pack = kern.advance_arrays(**self._arrays(sources, kern.real, given))
         base = Launch(n_steps=0, step0=0, t_start=plan.t_start, dt=plan.dt, stride=_stride(backend, slots.n_groups),
                       record=True, rec_every=plan.rec_every)
         struct = kern.launch(**base.values())
@@ -61,6 +88,12 @@ class TaichiRunner:
             done += steps
         new = tuple(slots.from_lanes(pack[name].to_numpy()) for name in ("qp", "vp", "qc", "vc"))
         first = slots.first
-        alive = pack["alive"].to_numpy()[first] == 1
-        failed = pack["failed_step"].to_numpy()[first].astype(np.int64)
+        alive_slots, failed_slots = pack["alive"].to_numpy(), pack["failed_step"].to_numpy()
+        alive, failed = alive_slots[first] == 1, failed_slots[first].astype(np.int64)
         return {k: np.stack(v, axis=1) for k, v in rec.items()}, new, alive, failed
+
+
+_KERNEL_WRITES = ("qp", "vp", "qc", "vc", "w", "x", "alive", "failed_step")
+"""Arrays the ``advance`` kernel writes (their held contents are stale after a segment)."""
+_KERNEL_OUTPUTS = ("out", "snap")
+"""Arrays the kernel writes before it reads them (never refilled)."""

@@ -100,14 +100,14 @@ def plan_segments(model, plan, size: WindowSize) -> list:
     same window are merged (a window as long as the line is one segment: the whole line)."""
     support_x = model.line.support_x
     rec = plan.rec_every
-    out, step = [], 0
+    out, step, target = [], 0, 0
     while step < plan.n_steps:
         rear, _front = contact_extent(model, plan.time(step))
-        span = _span_of(support_x, rear)
+        span = max(_span_of(support_x, rear), target)   # the support just crossed, whatever the rounding
         target = span + size.shift
         end = plan.n_steps if target >= len(support_x) else _crossing_step(model, plan, support_x[target], step)
         end = min(-(-end // rec) * rec, plan.n_steps)
-        first, last = _window_at(support_x, rear, contact_extent(model, plan.time(end))[1], size)
+        first, last = _window_at(support_x, support_x[span], contact_extent(model, plan.time(end))[1], size)
         if out and out[-1].window == (first, last):
             out[-1] = replace(out[-1], n_steps=end - out[-1].step0)
         else:
