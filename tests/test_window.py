@@ -119,7 +119,7 @@ def convergence():
 
 def test_indices_converge_with_the_window_size(convergence):
     # measured (docs/scheme.md "Sliding window"): worst relative change of the indices vs the
-    # whole line 1.1e-3 at 16 + 16 spans, 1.7e-5 at 32 + 32, 1.6e-8 at the default 48 + 48
+    # whole line 1.1e-3 at 16 + 16 spans, 1.7e-5 at 32 + 32, 5.9e-9 at the default 48 + 48 (shift 2)
     worst = {n: v[0] for n, v in convergence.items()}
     assert worst[16] > worst[32] > worst[None]
     assert worst[None] <= 1e-6
