@@ -178,3 +178,27 @@ def test_off_grid_window_is_refused():
     m = build_model([InstanceSpec()], p, elements_per_span=1, n_spans=20)
     with pytest.raises(ValueError, match="sample grid"):
         carve(m, 3, 10)
+
+
+def test_a_stretch_of_a_survey_runs_in_a_window(tmp_path):
+    """A surveyed line (per-support heights and stiffnesses, rail joints from the rule) run
+    from ``start_position`` in a window: the stretch's own spans move through the window, the
+    contact positions are the whole stretch's, and the forces stay near the whole stretch's
+    (a 6 + 6 window on a 0.4 s run: the indices within 1.3 %, docs/scheme.md)."""
+    from pantotaichi.params import load
+    from pantotaichi.params.overrides import apply_overrides
+    rng = np.random.default_rng(3)
+    rows = [f"{8.0 * i!r},{rng.normal(0, 2e-3)!r},{5e6 * (1 + 0.2 * rng.uniform(-1, 1))!r}" for i in range(60)]
+    path = tmp_path / "supports.csv"
+    path.write_text("x_m,height_offset_m,stiffness_n_per_m\n" + "\n".join(rows) + "\n")
+    params = apply_overrides(load().params, {"line": {"survey": str(path), "start_position": 200.0}})
+    m = build_model([InstanceSpec(scenario="adverse")], params, elements_per_span=1,
+                    timeline=Timeline(t_end=3.6, window_start=3.2), n_spans=40)
+    assert m.line.origin > 0 and m.line.support_stiffness is not None
+    full = simulate(m, "taichi", CFG)[0]
+    w = simulate(m, "taichi", windowed(6, 6))[0]
+    assert w.meta["window"]["segments"] >= 3 and w.meta["window"]["max_dofs"] < m.line.n_dof
+    assert np.max(np.abs(w.contact_position - full.contact_position)) < 1e-9
+    # measured: largest force difference 1.0 N (mean force 107 N), the mean within 4e-5
+    assert 0 < np.max(np.abs(w.strip_force - full.strip_force)) < 3.0
+    assert abs(w.indices["mean"] - full.indices["mean"]) < 1e-3 * full.indices["mean"]
