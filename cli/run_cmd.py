@@ -11,7 +11,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from pantotaichi.config import BACKENDS, PRECISIONS
+from pantotaichi.config import BACKENDS, PRECISIONS, WINDOW_AHEAD, WINDOW_BEHIND
 from pantotaichi.params import KMH
 
 from .common import (PARAMS, YES, check_options, err_console, guarded, interrupt_exit_code, load_params,
@@ -146,6 +146,10 @@ def run(
     start: Start = typer.Option(Start.static, case_sensitive=False, help="static | raise"),
     elements_per_span: int = typer.Option(4),
     snapshot_every: int = typer.Option(10, help="beam snapshot every n output samples (0: none)"),
+    window: bool = typer.Option(False, help="integrate a sliding window of spans around the pantograph, not the "
+                                "whole line (ensemble engines; no beam snapshots; docs/scheme.md \"Sliding window\")"),
+    window_behind: int = typer.Option(WINDOW_BEHIND, help="sliding window: whole spans behind the rear contact"),
+    window_ahead: int = typer.Option(WINDOW_AHEAD, help="sliding window: whole spans beyond the front contact"),
     viewer: Viewer = typer.Option(Viewer.none, case_sensitive=False, help="Rerun sink"),
     rrd: Optional[Path] = typer.Option(None, help=".rrd path (implies --viewer save); default recordings/<id>.rrd"),
     log_instances: Optional[str] = typer.Option(None, help="instances to stream to Rerun, e.g. 0,3,7 or all"),
@@ -179,8 +183,9 @@ def run(
         keys = parse_instances(log_instances, len(specs))
     if deflection_every < 1:
         raise ValueError(f"--deflection-every must be ≥ 1, got {deflection_every}")
-    config = EngineConfig(dt=parse_dt(dt, "--dt"), tolerance=tolerance, snapshot_every=snapshot_every,
-                          backend=backend, precision=precision)
+    config = EngineConfig(dt=parse_dt(dt, "--dt"), tolerance=tolerance, snapshot_every=0 if window else snapshot_every,
+                          backend=backend, precision=precision, window=window, window_behind=window_behind,
+                          window_ahead=window_ahead)
     setup = EnsembleSetup(eff.params, variant.value, elements_per_span, timeline, engine.value, config)
     check_cost(setup, len(specs), yes)    # dt auto: at its largest step, a lower bound
     model = build_model(specs, eff.params, variant.value, elements_per_span, timeline)

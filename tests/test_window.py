@@ -202,3 +202,19 @@ def test_a_stretch_of_a_survey_runs_in_a_window(tmp_path):
     # measured: largest force difference 1.0 N (mean force 107 N), the mean within 4e-5
     assert 0 < np.max(np.abs(w.strip_force - full.strip_force)) < 3.0
     assert abs(w.indices["mean"] - full.indices["mean"]) < 1e-3 * full.indices["mean"]
+
+
+def test_run_takes_the_window_from_the_command_line():
+    """``pantotaichi run --window`` runs the window (its size in the JSON meta; no beam
+    snapshots), and a window as long as the line gives the whole line's indices."""
+    import json
+    from typer.testing import CliRunner
+    from pantotaichi_cli.main import app
+    args = ["run", "--t-end", "3.4", "--elements-per-span", "2", "--scenario", "adverse", "--json"]
+    whole = json.loads(CliRunner().invoke(app, args).stdout)["instances"][0]
+    res = CliRunner().invoke(app, args + ["--window", "--window-behind", "2", "--window-ahead", "3"])
+    assert res.exit_code == 0, res.output
+    w = json.loads(res.stdout)["instances"][0]
+    assert w["meta"]["window"]["behind"] == 2 and w["meta"]["window"]["ahead"] == 3
+    long = json.loads(CliRunner().invoke(app, args + ["--window", "--window-behind", "99"]).stdout)["instances"][0]
+    assert long["meta"]["window"]["segments"] == 1 and long["indices"] == whole["indices"]
