@@ -218,3 +218,15 @@ def test_run_takes_the_window_from_the_command_line():
     assert w["meta"]["window"]["behind"] == 2 and w["meta"]["window"]["ahead"] == 3
     long = json.loads(CliRunner().invoke(app, args + ["--window", "--window-behind", "99"]).stdout)["instances"][0]
     assert long["meta"]["window"]["segments"] == 1 and long["indices"] == whole["indices"]
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--window-ahead", "5"], "--window-ahead needs --window"),
+    (["--window", "--engine", "reference"], "--window needs an ensemble engine"),
+    (["--window", "--snapshot-every", "5"], "--snapshot-every needs no --window"),
+])
+def test_window_options_that_would_be_ignored_are_refused(args, match):
+    from typer.testing import CliRunner
+    from pantotaichi_cli.main import app
+    res = CliRunner().invoke(app, ["run", "--t-end", "3.4", *args])
+    assert res.exit_code == 2 and match in res.output
