@@ -230,3 +230,31 @@ def test_window_options_that_would_be_ignored_are_refused(args, match):
     from pantotaichi_cli.main import app
     res = CliRunner().invoke(app, ["run", "--t-end", "3.4", *args])
     assert res.exit_code == 2 and match in res.output
+
+
+@pytest.mark.parametrize("engine", ["taichi", "numpy"])
+def test_a_diverging_instance_is_flagged_and_isolated_in_a_window(engine):
+    """An instance made to diverge (cb = 1e4 N s/m at dt = 1 ms, as in
+    tests/test_taichi_engine.py) is flagged at the whole line's step and stays stopped across
+    the window's moves; its neighbour's results are those of a run without it."""
+    specs = [InstanceSpec(), InstanceSpec(cb=1e4)]
+    m = build_model(specs, long_lead(4), elements_per_span=1, timeline=SHORT, n_spans=16)
+    cfg = windowed(2, 2, config=replace(CFG, dt=1e-3))
+    res = simulate(m, engine, cfg)
+    whole = simulate(m, engine, replace(CFG, dt=1e-3))
+    assert [r.status for r in res] == ["ok", "diverged"] and res[0].meta["window"]["segments"] >= 2
+    assert res[1].meta["divergence"] == whole[1].meta["divergence"]
+    alone = simulate(m.subset([0]), engine, cfg)[0]
+    assert np.array_equal(res[0].strip_force, alone.strip_force)
+
+
+def test_lane_groups_run_the_same_windows():
+    """In the lanes layout (W = 2, a padded lane group, two support groups) a windowed run
+    gives the scalar layout's results bitwise (fast math off, docs/scheme.md)."""
+    specs = [InstanceSpec(scenario="adverse"), InstanceSpec(kb=3000.0), InstanceSpec(support_factor=1.2)]
+    m = build_model(specs, long_lead(4), elements_per_span=1, timeline=SHORT, n_spans=16)
+    scalar = simulate(m, "taichi", windowed(2, 2, config=replace(CFG, layout="scalar")))
+    lanes = simulate(m, "taichi", windowed(2, 2, config=replace(CFG, layout="lanes", lanes=2)))
+    assert lanes[0].meta["lanes"] == 2 and lanes[0].meta["window"]["segments"] >= 2
+    for a, b in zip(scalar, lanes):
+        assert np.array_equal(a.strip_force, b.strip_force)
