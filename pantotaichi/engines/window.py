@@ -47,14 +47,14 @@ def simulate_windowed(model, engine: str, config, *, extended: bool = False, pro
     n_segments, dofs = 0, []
     for gi in range(len(speeds)):
         idx = np.flatnonzero(group == gi)
-        out = _run_group(model.subset(idx), runner, plan, size, config)
+        tick = None if progress is None else (lambda done, g=gi: progress(g * plan.n_steps + done,
+                                                                           len(speeds) * plan.n_steps))
+        out = _run_group(model.subset(idx), runner, plan, size, config, tick)
         for key, value in out["rec"].items():
             rec.setdefault(key, np.empty((n,) + value.shape[1:], value.dtype))[idx] = value
         diverged[idx], failed[idx] = out["diverged"], out["failed_step"]
         n_segments += out["n_segments"]
         dofs += out["dofs"]
-        if progress is not None:
-            progress(gi + 1, len(speeds))
     reasons = [reason(plan.time(k + 1), plan.dt) if d else "" for d, k in zip(diverged, failed)]
     meta = dict(runner.meta, engine=engine, dt=plan.dt, n_instances=n, scheme="imex-heun-trapezoidal", order=2,
                 wall_s=time.perf_counter() - start, cpu_s=time.process_time() - cpu0,
@@ -67,9 +67,10 @@ def simulate_windowed(model, engine: str, config, *, extended: bool = False, pro
     return results
 
 
-def _run_group(model, runner, plan, size: WindowSize, config) -> dict:
+def _run_group(model, runner, plan, size: WindowSize, config, progress=None) -> dict:
     """One speed group (``model``: its instances) through its segments: the histories (N, n_t,
-    …), ``diverged`` and ``failed_step`` (N,), the segment count and the dofs of each window."""
+    …), ``diverged`` and ``failed_step`` (N,), the segment count and the dofs of each window;
+    ``progress(steps done)`` after each segment."""
     segments = plan_segments(model, plan, size)
     rec = {k: [v] for k, v in _first_sample(model).items()}
     n = model.n_instances
@@ -89,6 +90,8 @@ def _run_group(model, runner, plan, size: WindowSize, config) -> dict:
         rows["contact_position"] = rows["contact_position"] + xa
         for key in CHANNELS:
             rec[key].append(rows[key])
+        if progress is not None:
+            progress(seg.step0 + seg.n_steps)
     return {"rec": {k: np.concatenate(v, axis=1) for k, v in rec.items()}, "diverged": ~alive,
             "failed_step": failed, "n_segments": len(segments), "dofs": dofs}
 

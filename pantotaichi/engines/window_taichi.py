@@ -6,6 +6,7 @@ window's arrays (and banded factors) anew."""
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -81,8 +82,10 @@ class TaichiRunner:
         while done < end:
             steps = min(per_launch, end - done)
             struct.n_steps, struct.step0, struct.sample0 = steps, done, done // plan.rec_every + 1
+            t0 = time.perf_counter()
             kern.advance(pack, struct)
             ti.sync()
+            self.meta.setdefault("compile_s", time.perf_counter() - t0)   # the first launch compiles or loads
             n_rows = (done + steps) // plan.rec_every - done // plan.rec_every
             row.append_rows(pack["out"].to_numpy()[slots.first, :n_rows], rec)
             done += steps
