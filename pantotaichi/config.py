@@ -50,7 +50,8 @@ WINDOW_AHEAD = 48
 WINDOW_SHIFT = 2
 """Default size of the sliding window (``EngineConfig.window``): spans behind the rear contact
 and beyond the front one, and the spans it moves on at a time (each move costs ≈ 25 ms of
-host work on the Taichi engine); the indices within 1e-6 of the whole line's at this size
+host work on the Taichi engine). At this size the indices are within 1e-6 of the whole
+line's on the default protocol (2 s of running); longer runs need a longer window for that
 (docs/scheme.md "Sliding window", ``tests/test_window.py``)."""
 
 
