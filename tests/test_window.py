@@ -258,3 +258,14 @@ def test_lane_groups_run_the_same_windows():
     assert lanes[0].meta["lanes"] == 2 and lanes[0].meta["window"]["segments"] >= 2
     for a, b in zip(scalar, lanes):
         assert np.array_equal(a.strip_force, b.strip_force)
+
+
+def test_the_raise_runs_on_one_window():
+    """With ``start = "raise"`` the contacts stand still until t_r: the first segment holds the
+    whole raise (0 … t_r) and the window moves on only once the pantograph runs."""
+    tl = Timeline(t_end=4.0, window_start=3.2, start="raise")
+    m = build_model([InstanceSpec()], long_lead(10), elements_per_span=1, timeline=tl, n_spans=40)
+    plan = step_plan(tl, 1e-4)
+    segs = plan_segments(m, plan, WindowSize(4, 4, 1))
+    assert plan.time(segs[0].step0 + segs[0].n_steps) > tl.t_run and len(segs) > 2
+    assert segs[0].first == 5     # the rear strip at s0 − l0 = 79.85 m: span 9, 4 spans behind it
