@@ -170,37 +170,54 @@ def test_per_step_work_does_not_grow_with_the_line():
     assert window_dofs(250, default)[1] == window_dofs(2500, default)[1] < 2002
 
 
-def test_off_grid_window_is_refused():
-    """A window must start on the μ/roughness sample grid (the kernels read the profiles at
-    the mesh coordinate): a line whose supports are not on it is refused with one line."""
+def test_a_window_off_the_sample_grid_starts_its_nodes_on_it():
+    """Supports off the 0.25 m grid of μ and r(s) (8.1 m spans): the window's coordinates start
+    at the grid point below its first support, its nodes δ after it; the contacts read the
+    same mesh positions and profile values as on the whole line, and the numpy engine gives
+    the Taichi one's forces."""
     p = Parameters()
-    p = replace(p, line=replace(p.line, span=8.1))
-    m = build_model([InstanceSpec()], p, elements_per_span=1, n_spans=20)
-    with pytest.raises(ValueError, match="sample grid"):
-        carve(m, 3, 10)
+    p = replace(p, line=replace(p.line, span=8.1, lead_spans=4))
+    m = build_model([InstanceSpec(scenario="adverse")], p, elements_per_span=1, n_spans=24,
+                    timeline=Timeline(t_end=3.3, window_start=3.1))
+    sub, x0 = carve(m, 1, m.line.n_supports - 1)
+    assert x0 == 8.0 and np.isclose(sub.line.node_x[0], 0.1) and not sub.line.uniform
+    e, xi, _ = sub.line.locate(m.s0 - x0 + 3.0)
+    e_full, xi_full, _ = m.line.locate(m.s0 + 3.0)
+    assert e == e_full - 1 and abs(xi - xi_full) < 1e-12
+    cfg = replace(CFG, dt=5e-4)
+    full = simulate(m, "taichi", cfg)[0]
+    # behind 2: the first span is dropped once the rear strip has run 1 span, ahead 50: never cut
+    w = simulate(m, "taichi", windowed(2, 50, config=cfg))[0]
+    assert w.meta["window"]["segments"] >= 2
+    assert np.max(np.abs(w.contact_position - full.contact_position)) < 1e-12
+    assert np.max(np.abs(w.friction - full.friction)) < 1e-12
+    wn = simulate(m, "numpy", windowed(2, 50, config=cfg))[0]
+    assert np.max(np.abs(wn.strip_force - w.strip_force)) <= 1e-9 * np.max(np.abs(w.strip_force))
 
 
 def test_a_stretch_of_a_survey_runs_in_a_window(tmp_path):
-    """A surveyed line (per-support heights and stiffnesses, rail joints from the rule) run
-    from ``start_position`` in a window: the stretch's own spans move through the window, the
-    contact positions are the whole stretch's, and the forces stay near the whole stretch's
-    (a 6 + 6 window on a 0.4 s run: the indices within 1.3 %, docs/scheme.md)."""
+    """A surveyed line (unequal spans off the sample grid, per-support heights and stiffnesses,
+    rail joints from the rule) run from ``start_position`` in a window: the stretch's own spans
+    move through the window, the contact positions are the whole stretch's, and the forces stay
+    near the whole stretch's (a 6 + 6 window on a 0.6 s run: the minimum force within 9 %, the
+    other indices within 0.3 %; docs/scheme.md)."""
     from pantotaichi.params import load
     from pantotaichi.params.overrides import apply_overrides
     rng = np.random.default_rng(3)
-    rows = [f"{8.0 * i!r},{rng.normal(0, 2e-3)!r},{5e6 * (1 + 0.2 * rng.uniform(-1, 1))!r}" for i in range(60)]
+    x = np.concatenate([[0.0], np.cumsum(rng.uniform(7.5, 8.5, 59))])     # unequal spans, off the grid
+    rows = [f"{float(xi)!r},{rng.normal(0, 2e-3)!r},{5e6 * (1 + 0.2 * rng.uniform(-1, 1))!r}" for xi in x]
     path = tmp_path / "supports.csv"
     path.write_text("x_m,height_offset_m,stiffness_n_per_m\n" + "\n".join(rows) + "\n")
     params = apply_overrides(load().params, {"line": {"survey": str(path), "start_position": 200.0}})
     m = build_model([InstanceSpec(scenario="adverse")], params, elements_per_span=1,
-                    timeline=Timeline(t_end=3.6, window_start=3.2), n_spans=40)
-    assert m.line.origin > 0 and m.line.support_stiffness is not None
+                    timeline=Timeline(t_end=3.8, window_start=3.2), n_spans=40)
+    assert m.line.origin > 0 and m.line.support_stiffness is not None and not m.line.uniform
     full = simulate(m, "taichi", CFG)[0]
     w = simulate(m, "taichi", windowed(6, 6))[0]
     assert w.meta["window"]["segments"] >= 3 and w.meta["window"]["max_dofs"] < m.line.n_dof
     assert np.max(np.abs(w.contact_position - full.contact_position)) < 1e-9
-    # measured: largest force difference 1.0 N (mean force 107 N), the mean within 4e-5
-    assert 0 < np.max(np.abs(w.strip_force - full.strip_force)) < 3.0
+    # measured: largest force difference 2.5 N (mean force 107 N), the mean within 1.6e-4
+    assert 0 < np.max(np.abs(w.strip_force - full.strip_force)) < 4.0
     assert abs(w.indices["mean"] - full.indices["mean"]) < 1e-3 * full.indices["mean"]
 
 

@@ -118,35 +118,38 @@ def plan_segments(model, plan, size: WindowSize) -> list:
 
 def carve(model, first: int, last: int):
     """The :class:`~pantotaichi.model.build.Model` of the sub-line between supports ``first``
-    and ``last`` of ``model``'s line, in its own mesh coordinates (x − x_first), and x_first
-    [m]. Its mesh has the whole line's spans, elements, support stiffnesses, clamp masses and
-    rail joints; its per-instance arrays are the whole line's over its dofs, supports and
-    sample range; s0 moves by −x_first. The μ and roughness samples are taken from sample
-    x_first / spacing on, so x_first must lie on the sample grid (one-line error otherwise)."""
+    and ``last`` of ``model``'s line, and x0 [m]: the whole line's mesh coordinate of the
+    window's coordinate 0 (window coordinate x ↔ whole line x0 + x). Its mesh has the whole
+    line's spans, elements, support stiffnesses, clamp masses and rail joints; its per-instance
+    arrays are the whole line's over its dofs, supports and sample range; s0 moves by −x0.
+
+    The kernels read μ(s) and r(s) at the mesh coordinate, so x0 is on their sample grid:
+    x0 = j0·h, the grid point at or below the first support x_first (h the sample spacing).
+    Where the support is off the grid (a survey of any spans) the window's nodes start at
+    δ = x_first − x0 ∈ (0, h) instead of 0 (a mesh of unequal elements, whose search starts at
+    0: ``layout.element_cells``)."""
     line = model.line
     if (first, last) == (0, line.n_supports - 1):
         return model, 0.0
-    x = line.support_x
-    xa = float(x[first])
+    xa = float(line.support_x[first])
     h = model.mu_spacing
-    j0 = int(round(xa / h))
-    if abs(j0 * h - xa) > 1e-9 * max(h, xa):
-        raise ValueError(f"the sliding window needs supports on the μ/roughness sample grid ({h:g} m); "
-                         f"the support at {xa:g} m is not: run the whole line (window off)")
-    mesh = _sub_mesh(line, first, last)
-    d0, d1 = int(line.support_dof[first]), int(line.support_dof[last]) + 2
+    j0 = int(np.floor(xa / h + 1e-9))
+    x0 = j0 * h
+    mesh = _sub_mesh(line, first, last, max(xa - x0, 0.0) if abs(xa - x0) > 1e-9 * max(h, xa) else 0.0)
+    d0, d1 = dof_range(line, first, last)
     n = min(model.mu.shape[1] - j0, int(np.ceil(mesh.length / h)) + 2)
     cols = slice(j0, j0 + n)
-    sub = replace(model, line=mesh, s0=model.s0 - xa, mu=model.mu[:, cols], roughness=model.roughness[:, cols],
+    sub = replace(model, line=mesh, s0=model.s0 - x0, mu=model.mu[:, cols], roughness=model.roughness[:, cols],
                   support_heights=model.support_heights[:, first:last + 1], qc0=model.qc0[:, d0:d1],
                   qc_start=model.qc_start[:, d0:d1], qc_static=model.qc_static[:, d0:d1],
                   meta=dict(model.meta, n_spans=last - first, window=(first, last)))
-    return sub, xa
+    return sub, x0
 
 
-def _sub_mesh(line, first: int, last: int):
+def _sub_mesh(line, first: int, last: int, delta: float = 0.0):
     """The mesh of the spans between supports ``first`` and ``last`` of ``line``, assembled
-    anew from the same layout (``line.build_line_from_layout``)."""
+    anew from the same layout (``line.build_line_from_layout``), its nodes moved by ``delta``
+    [m] (mesh coordinate of the first support; > 0: a mesh of unequal elements)."""
     x = line.support_x
     xa, xb = float(x[first]), float(x[last])
     elements = np.diff(line.support_dof[first:last + 1]) // 2
@@ -155,7 +158,11 @@ def _sub_mesh(line, first: int, last: int):
     pick = (lambda a: None if a is None else np.asarray(a)[first:last + 1])
     layout = SupportLayout(x[first:last + 1] - xa, elements, pick(line.support_stiffness), pick(line.clamp_mass),
                            joints, line.origin + xa)
-    return build_line_from_layout(line.params, layout, uniform_if_equal=line.uniform)
+    mesh = build_line_from_layout(line.params, layout, uniform_if_equal=line.uniform)
+    if delta == 0.0:
+        return mesh
+    return replace(mesh, node_positions=mesh.node_x + delta, support_x=mesh.support_x + delta,
+                   joint_x=mesh.joint_x + delta, origin=mesh.origin - delta)
 
 
 def dof_range(line, first: int, last: int) -> tuple:
