@@ -1,0 +1,102 @@
+"""Segments of a sliding-window run on the Taichi engine (``engines/window.py``): the
+``advance`` kernel on each window's model, with the engine's own allocation, lane slots and
+launch struct (``taichi_engine.py``, ``taichi_kernels/arrays.py``). The line is a runtime value
+of the kernels, so every window reuses the one compiled kernel; each segment allocates its
+window's arrays (and banded factors) anew."""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..model.window import Segment
+from .common import CHANNELS
+from .taichi_engine import _kernels, _layout, _slots, _stride
+from .taichi_kernels.arrays import LANES, REAL, ArraySources, Launch, arrays_of
+from .taichi_kernels.layout import OutputRow
+
+
+class TaichiRunner:
+    """Runs the segments of one windowed run (``config``, the step ``plan``) in Taichi; the
+    lane width is chosen once, on the first window (``taichi_engine._layout``)."""
+
+    def __init__(self, config, plan):
+        self.config, self.plan = config, plan
+        self.lanes = None
+        self.meta = {"precision": config.precision}
+        self.held = {}     # name → (contents, ti.ndarray, written by the kernel) of the last segment
+
+    def _arrays(self, sources, real, given: dict) -> dict:
+        """The ``advance`` arrays of a segment, as ``arrays.allocate`` fills them (``given``:
+        contents by name instead of the declared fill), reusing the last segment's ndarray of
+        every array whose shape is the same and writing it only where its contents may differ
+        (a window moved on by whole periods of the line's layout has the same matrices; each
+        ``from_numpy`` is a Taichi launch, ≈ 1 ms of Python). The output rows and snapshots
+        are written by the kernel before they are read, so they are never refilled."""
+        import taichi as ti
+        np_real = np.float64 if real == ti.f64 else np.float32
+        out = {}
+        for a in arrays_of("advance"):
+            data = np.asarray(given[a.name] if a.name in given else a.fill(sources))
+            if a.kind == LANES:
+                data = sources.slots.to_lanes(data)
+            data = data.astype(np_real if a.kind in (LANES, REAL) else np.int32)
+            old = self.held.get(a.name)
+            if old is not None and old[0].shape == data.shape:
+                nd = old[1]
+                if a.name not in _KERNEL_OUTPUTS and (old[2] or not np.array_equal(old[0], data)):
+                    nd.from_numpy(data)
+            else:
+                nd = (ti.Vector.ndarray(data.shape[2], real, shape=data.shape[:2]) if a.kind == LANES else
+                      ti.ndarray(dtype=real if a.kind == REAL else ti.i32, shape=data.shape))
+                nd.from_numpy(data)
+            self.held[a.name] = (data, nd, a.name in _KERNEL_WRITES)
+            out[a.name] = nd
+        return out
+
+    def _kernels(self, model):
+        work = model.n_instances * self.plan.n_steps
+        backend, consts, lanes = _layout(model, self.config, work if self.lanes is None else math.inf)
+        self.lanes = lanes if self.lanes is None else self.lanes
+        self.meta.update(backend=backend.arch, layout="lanes" if self.lanes > 1 else "scalar", lanes=self.lanes)
+        return backend, _kernels(consts, self.lanes, backend)
+
+    def run(self, model, state, seg: Segment, alive, failed):
+        """``seg.n_steps`` steps from global step ``seg.step0`` on ``model`` (the window) from
+        ``state``: the segment's samples (N, n, …), the end state, alive and failed_step (N,)."""
+        import taichi as ti
+        plan = self.plan
+        backend, kern = self._kernels(model)
+        slots = _slots(model, self.lanes)
+        per_launch = max(plan.rec_every, (max(self.config.steps_per_launch, 1) // plan.rec_every) * plan.rec_every)
+        sources = ArraySources(model, tuple(state), slots, plan.dt, per_launch // plan.rec_every, 1)
+        given = {"alive": alive[slots.slots].astype(np.int32), "failed_step": failed[slots.slots].astype(np.int32)}
+        pack = kern.advance_arrays(**self._arrays(sources, kern.real, given))
+        base = Launch(n_steps=0, step0=0, t_start=plan.t_start, dt=plan.dt, stride=_stride(backend, slots.n_groups),
+                      record=True, rec_every=plan.rec_every)
+        struct = kern.launch(**base.values())
+        row = OutputRow(model.n_contacts)
+        rec = {k: [] for k in CHANNELS}
+        done, end = seg.step0, seg.step0 + seg.n_steps
+        while done < end:
+            steps = min(per_launch, end - done)
+            struct.n_steps, struct.step0, struct.sample0 = steps, done, done // plan.rec_every + 1
+            t0 = time.perf_counter()
+            kern.advance(pack, struct)
+            ti.sync()
+            self.meta.setdefault("compile_s", time.perf_counter() - t0)   # the first launch compiles or loads
+            n_rows = (done + steps) // plan.rec_every - done // plan.rec_every
+            row.append_rows(pack["out"].to_numpy()[slots.first, :n_rows], rec)
+            done += steps
+        new = tuple(slots.from_lanes(pack[name].to_numpy()) for name in ("qp", "vp", "qc", "vc"))
+        first = slots.first
+        alive_slots, failed_slots = pack["alive"].to_numpy(), pack["failed_step"].to_numpy()
+        alive, failed = alive_slots[first] == 1, failed_slots[first].astype(np.int64)
+        return {k: np.stack(v, axis=1) for k, v in rec.items()}, new, alive, failed
+
+
+_KERNEL_WRITES = ("qp", "vp", "qc", "vc", "w", "x", "alive", "failed_step")
+"""Arrays the ``advance`` kernel writes (their held contents are stale after a segment)."""
+_KERNEL_OUTPUTS = ("out", "snap")
+"""Arrays the kernel writes before it reads them (never refilled)."""
