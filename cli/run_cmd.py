@@ -187,10 +187,11 @@ def run(
                           backend=backend, precision=precision, window=window, window_behind=window_behind,
                           window_ahead=window_ahead)
     setup = EnsembleSetup(eff.params, variant.value, elements_per_span, timeline, engine.value, config)
-    check_cost(setup, len(specs), yes)    # dt auto: at its largest step, a lower bound
+    spans = setup.spans_for(specs)
+    check_cost(setup, len(specs), yes, spans=spans)    # dt auto: at its largest step, a lower bound
     model = build_model(specs, eff.params, variant.value, elements_per_span, timeline)
     run = prepare(setup, [model])   # dt auto chosen, the step plan built: once for the run
-    choice = _announce_dt(run, len(specs), yes)
+    choice = _announce_dt(run, len(specs), yes, spans)
     logger = None
     if mode != Viewer.none.value:
         from pantotaichi.io.rerun_io import RerunLogger
@@ -199,14 +200,14 @@ def run(
     _report(results, logger, mcap, json_out, eff, choice, model.meta.get("stretch"))
 
 
-def _announce_dt(run, n_instances: int, yes: bool):
+def _announce_dt(run, n_instances: int, yes: bool, spans: int | None = None):
     """The ``--dt auto`` choice of a prepared run (None for a fixed dt): checked against the
-    cost guard at the chosen step, then printed on stderr."""
+    cost guard at the chosen step (on ``spans`` of line), then printed on stderr."""
     from pantotaichi.cost import check_cost
     choice = run.dt_choice
     if choice is not None:
         check_cost(run.setup, n_instances, yes, note=f"--dt auto chose {choice.dt:g} s for --tolerance "
-                                                     f"{choice.tolerance:g}: ")
+                                                     f"{choice.tolerance:g}: ", spans=spans)
         err_console.print(f"dt auto: {choice.dt:g} s (estimated largest index error {100 * choice.estimated_error:.3g} %, "
                           f"{choice.worst_index}; tolerance {100 * choice.tolerance:g} %)", markup=False, highlight=False,
                           soft_wrap=True)

@@ -237,7 +237,8 @@ def budget(ctx: typer.Context, *, engine: str = ENGINE, quick: bool = QUICK, dt:
             raise ValueError(f"{exc} (--speeds)") from None
     tl = cfg.timeline     # the settled run: the longest run-in, then the window
     longest = replace(tl, t_end=tl.t_run + max(run_in_list) + tl.t_end - tl.window_start, window_start=tl.t_run)
-    check_cost(replace(cfg.ensemble, timeline=longest), 1, yes)
+    settled = replace(cfg.ensemble, timeline=longest)    # its line: the longest run-in at the top speed
+    check_cost(settled, 1, yes, spans=settled.spans_for([InstanceSpec(speed=max(speed_list) * KMH)]))
     out = run_budget(cfg, speed_list, case_list, run_in_list)
     _emit(out, json_out, _budget_lines)
 

@@ -14,8 +14,10 @@ docs/benchmarks.md):
 - **reference**: 22 CPU seconds per simulated instance-second, whatever dt (the full 2 s
   run: 0.0448 instance-seconds per second, docs/benchmarks.md "Latest measurements").
 
-The ensemble engines' rates scale with the mesh (elements per span / 4: the banded solves
-are linear in the beam dofs). :func:`check_cost` refuses an estimate above
+The ensemble engines' rates scale with the beam dofs (the banded solves are linear in them):
+dofs / 130, with 2 (spans × elements per span + 1) dofs for the line a run needs (``spans``:
+``EnsembleSetup.spans_for`` of its instances; the measured 16 spans of the default protocol when
+not given), and for a sliding window (``EngineConfig.window``) at most its spans. :func:`check_cost` refuses an estimate above
 :data:`GUARD_CPU_S` (one CPU-hour) unless the user says ``--yes``; ``dt = "auto"`` is
 estimated at the largest step it can choose (1 ms) before it is resolved, and again at the
 chosen step after it.
@@ -41,6 +43,11 @@ REFERENCE_S_PER_S = 22.0
 AUTO_DT_MAX = 1e-3
 """The largest step ``dt = "auto"`` chooses [s] (``engines.autodt``): a lower bound of the cost."""
 _LANES = 8
+REFERENCE_SPANS = 16
+"""Spans of line behind the measured rates: 130 beam dofs at 4 elements per span (the default
+protocol's line)."""
+WINDOW_CONTACT_SPANS = 2
+"""Spans the contacts occupy inside a sliding window, besides its spans behind and ahead."""
 
 
 @dataclass(frozen=True)
@@ -57,11 +64,23 @@ class CostEstimate:
                 f"× {self.rate})")
 
 
-def estimate(setup, n_instances: int) -> CostEstimate:
-    """The cost of ``n_instances`` instances of an :class:`~pantotaichi.ensemble.EnsembleSetup`."""
+def dof_scale(setup, spans: int | None = None) -> float:
+    """The beam dofs a step of ``setup`` integrates over the 130 behind the measured rates:
+    ``spans`` of line (:data:`REFERENCE_SPANS` when None), cut to the sliding window's spans
+    when it is on, at ``setup.elements_per_span``."""
+    config = setup.config
+    spans = REFERENCE_SPANS if spans is None else int(spans)
+    if getattr(config, "window", False):
+        spans = min(spans, config.window_behind + config.window_ahead + WINDOW_CONTACT_SPANS)
+    return (spans * setup.elements_per_span + 1) / (REFERENCE_SPANS * 4 + 1)
+
+
+def estimate(setup, n_instances: int, *, spans: int | None = None) -> CostEstimate:
+    """The cost of ``n_instances`` instances of an :class:`~pantotaichi.ensemble.EnsembleSetup`
+    on ``spans`` of line (``setup.spans_for(specs)``; None: the default protocol's 16)."""
     tl, config = setup.timeline, setup.config
     seconds = tl.t_end - tl.t_start
-    mesh = setup.elements_per_span / 4.0
+    mesh = dof_scale(setup, spans)
     n = int(n_instances)
     if setup.engine == "reference":
         return CostEstimate(n * seconds * REFERENCE_S_PER_S, n, seconds,
@@ -79,10 +98,11 @@ def estimate(setup, n_instances: int) -> CostEstimate:
 
 
 def check_cost(setup, n_instances: int, yes: bool = False, *, note: str = "",
-               limit_s: float = GUARD_CPU_S) -> CostEstimate:
-    """The estimate; a one-line ``ValueError`` naming it when it is above ``limit_s`` (and the
-    user did not say ``yes``). ``note`` goes in front of the message (what chose the step)."""
-    return check_total([estimate(setup, n_instances)], yes, note=note, limit_s=limit_s)
+               limit_s: float = GUARD_CPU_S, spans: int | None = None) -> CostEstimate:
+    """The estimate (on ``spans`` of line, :func:`estimate`); a one-line ``ValueError`` naming
+    it when it is above ``limit_s`` (and the user did not say ``yes``). ``note`` goes in front
+    of the message (what chose the step)."""
+    return check_total([estimate(setup, n_instances, spans=spans)], yes, note=note, limit_s=limit_s)
 
 
 def check_total(estimates, yes: bool = False, *, note: str = "", limit_s: float = GUARD_CPU_S) -> CostEstimate:

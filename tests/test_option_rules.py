@@ -195,3 +195,24 @@ def test_the_dotted_key_reaches_the_plan(tmp_path):
     plan = make_plan(sweep_file=path)
     assert plan.params.line.trail_spans == 3
     assert json.loads(json.dumps(plan.describe()["params"]["values"]["line"]["trail_spans"])) == 3
+
+
+def test_the_guard_counts_the_line_a_long_run_needs():
+    """20 km of travel at 120 km/h is a 2500-span line: 150× the default protocol's 130 beam dofs
+    per step (``cost.dof_scale``). The estimate counts them (35 s of CPU at 130 dofs would pass),
+    and a sliding window caps them at its own spans."""
+    from pantotaichi.config import EngineConfig
+    from pantotaichi.cost import estimate
+    from pantotaichi.ensemble import EnsembleSetup
+    from pantotaichi.model import InstanceSpec, Timeline
+    tl = Timeline(t_end=600.0)
+    setup = EnsembleSetup(timeline=tl, engine="taichi", config=EngineConfig(layout="scalar"))
+    spans = setup.spans_for([InstanceSpec(speed=120 / 3.6)])
+    assert spans > 2400
+    short, long = estimate(setup, 1).cpu_s, estimate(setup, 1, spans=spans).cpu_s
+    assert long / short == pytest.approx((spans * 4 + 1) / 65, rel=1e-12)
+    windowed = estimate(EnsembleSetup(timeline=tl, engine="taichi", config=EngineConfig(layout="scalar", window=True)),
+                        1, spans=spans).cpu_s
+    assert windowed / short == pytest.approx((98 * 4 + 1) / 65, rel=1e-12)
+    line = refused(["run", "--t-end", "600", "--speed", "120"])
+    assert "estimated cost" in line and "--yes" in line

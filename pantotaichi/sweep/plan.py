@@ -324,9 +324,10 @@ def _check_cost(plan: SweepPlan, max_cpu_s: float | None, note: str = "") -> Non
     if max_cpu_s is not None:
         from ..cost import check_cost
         from ..ensemble import EnsembleSetup
+        from .checks import sweep_line_spans
         s = plan.settings
         setup = EnsembleSetup(plan.params, s.variant, s.elements_per_span, s.timeline(), s.engine, s.config)
-        check_cost(setup, plan.n_instances, note=note, limit_s=max_cpu_s)
+        check_cost(setup, plan.n_instances, note=note, limit_s=max_cpu_s, spans=sweep_line_spans(plan))
 
 
 def prepare_plan(plan) -> SweepPlan:
