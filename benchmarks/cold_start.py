@@ -4,22 +4,28 @@ Each case runs in its own process with Taichi's offline cache (``TI_OFFLINE_CACH
 and pantotaichi's stability store (``PANTOTAICHI_CACHE_DIR``) pointed at empty folders of a
 temporary directory, then (``--warm``) once more on the caches the first run filled:
 
-* ``compile_scalar`` / ``compile_lanes``: ``pantotaichi run --speed 120`` with
-  ``PANTOTAICHI_LAYOUT=scalar`` / ``lanes``: the cold compile of each layout (``compile_s``,
-  the first launch, from ``Result.meta``);
+* ``compile_scalar`` / ``compile_cold`` / ``compile_lanes``: ``pantotaichi run --speed 120``
+  with ``PANTOTAICHI_LAYOUT=scalar`` / ``cold`` / ``lanes``: the cold compile of each tier
+  (``engines/lanetiers.py``: W = 1; W = 4 with Taichi's CFG optimisation off; W = 8)
+  (``compile_s``, the first launch, from ``Result.meta``);
 * ``run``: ``pantotaichi run --speed 120`` (layout ``auto``);
 * ``sweep_256``: ``pantotaichi sweep`` of 256 instances (kb × cb, 16 × 16, 5 s each);
 * ``reproduce``: ``pantotaichi reproduce`` (budget and figures included) with ``--seeds``
   as given (default 1 and the CLI's default 16).
 
-Every ``engines.simulate`` call of a case is logged (layout, lanes, instances, compile_s,
-kernel seconds), so the record says which layout ``auto`` chose and what the compile cost.
+Every ``engines.simulate`` call of a case is logged (layout, lanes, tier, instances,
+compile_s, kernel seconds), so the record says which tier ``auto`` chose and what the compile
+cost. Where ``auto`` started the fast tier's compile in the background
+(``engines/precompile.py``), ``--background wait`` (the default) waits for it before the warm
+repeat and records its wall time and the worker's own report (its compile CPU seconds, which
+the case's CPU seconds do not contain); ``off`` sets ``PANTOTAICHI_BACKGROUND_COMPILE=0``;
+``nowait`` repeats at once.
 Wall and CPU seconds (the child's user + system time, all its threads) are both recorded,
 with the load average before and after each case: on a shared machine the CPU seconds are
 the comparable number.
 
     nice python benchmarks/cold_start.py [--cases run,sweep_256,...] [--seeds 1,16] [--warm] \
-        [--out benchmarks/data/cold_start_<date>.json]
+        [--background wait|nowait|off] [--out benchmarks/data/cold_start_<date>.json]
 """
 from __future__ import annotations
 
@@ -44,7 +50,7 @@ def simulate(model, *args, **kw):
     meta = results[0].meta if results else {}
     with open(_log, "a") as fh:
         fh.write(json.dumps({"n": model.n_instances, "t_end": model.timeline.t_end, "layout": meta.get("layout"),
-                             "lanes": meta.get("lanes"), "compile_s": meta.get("compile_s"),
+                             "lanes": meta.get("lanes"), "tier": meta.get("tier"), "compile_s": meta.get("compile_s"),
                              "kernel_wall_s": meta.get("wall_s"), "kernel_cpu_s": meta.get("cpu_s")}) + "\\n")
     return results
 engines.simulate = simulate
@@ -54,6 +60,7 @@ main(sys.argv[1:])
 SWEEP = ["sweep", "--set", "kb=2500:4500:16", "--set", "cb=60:100:16", "--json"]
 CASES = {
     "compile_scalar": (["run", "--speed", "120", "--json"], {"PANTOTAICHI_LAYOUT": "scalar"}),
+    "compile_cold": (["run", "--speed", "120", "--json"], {"PANTOTAICHI_LAYOUT": "cold"}),
     "compile_lanes": (["run", "--speed", "120", "--json"], {"PANTOTAICHI_LAYOUT": "lanes"}),
     "run": (["run", "--speed", "120", "--json"], {}),
     "sweep_256": (SWEEP, {}),
@@ -81,7 +88,7 @@ def run_case(name: str, args: list, env_extra: dict, caches: Path, work: Path) -
     launches = [json.loads(line) for line in log.read_text().splitlines()] if log.exists() else []
     rec = {"case": name, "args": args, "env": env_extra, "rc": p.returncode, "wall_s": round(wall, 2),
            "cpu_s": round(cpu, 2), "load_before": load0, "load_after": _loadavg(), "launches": len(launches),
-           "layouts": sorted({f"{x['layout']} (W = {x['lanes']})" for x in launches}),
+           "layouts": sorted({f"{x.get('tier') or x['layout']} (W = {x['lanes']})" for x in launches}),
            "compile_s": round(sum(x["compile_s"] or 0.0 for x in launches), 2),
            "first_compile_s": round(launches[0]["compile_s"] or 0.0, 2) if launches else None,
            "kernel_cpu_s": round(sum(x["kernel_cpu_s"] or 0.0 for x in launches), 2),
@@ -91,11 +98,29 @@ def run_case(name: str, args: list, env_extra: dict, caches: Path, work: Path) -
     return rec
 
 
+def wait_background(caches: Path, timeout: float) -> dict | None:
+    """Wait for a background compile in ``caches`` to end (its lock gone); its wall wait and
+    the worker's report (a JSON line in ``background.log``), or None when none was started."""
+    folder = caches / "taichi" / "pantotaichi-lanes"
+    log, lock = folder / "background.log", folder / "background.lock"
+    if not log.exists() and not lock.exists():
+        return None
+    t0 = time.perf_counter()
+    while lock.exists() and time.perf_counter() - t0 < timeout:
+        time.sleep(1.0)
+    reports = [json.loads(x) for x in log.read_text().splitlines() if x.startswith("{")] if log.exists() else []
+    return {"waited_s": round(time.perf_counter() - t0, 1), "finished": not lock.exists(), "reports": reports,
+            "markers": sorted(p.name for p in folder.iterdir() if len(p.name) == 24)}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cases", default="compile_scalar,compile_lanes,run,sweep_256,reproduce")
+    ap.add_argument("--cases", default="compile_scalar,compile_cold,compile_lanes,run,sweep_256,reproduce")
     ap.add_argument("--seeds", default="1,16", help="--seeds of the reproduce cases")
     ap.add_argument("--warm", action="store_true", help="repeat each case on the caches it filled")
+    ap.add_argument("--background", default="wait", choices=("wait", "nowait", "off"),
+                    help="the fast tier's background compile: wait for it before the warm repeat, repeat at once, or off")
+    ap.add_argument("--background-timeout", type=float, default=1200.0)
     ap.add_argument("--out", default=None)
     args = ap.parse_args(argv)
     cases = dict(CASES)
@@ -109,9 +134,16 @@ def main(argv=None) -> int:
             caches, work = Path(tmp) / name / "caches", Path(tmp) / name / "work"
             work.mkdir(parents=True)
             cli_args, env_extra = cases[name]
+            if args.background == "off":
+                env_extra = dict(env_extra, PANTOTAICHI_BACKGROUND_COMPILE="0")
             for state in ("cold", "warm") if args.warm else ("cold",):
                 rec = run_case(name, cli_args, env_extra, caches, work)
                 rec["cache"] = state
+                if state == "cold" and args.background == "wait":
+                    rec["background"] = wait_background(caches, args.background_timeout)
+                    if rec["background"]:
+                        print(f"{name:22s} background compile: waited {rec['background']['waited_s']} s, "
+                              f"{rec['background']['reports']}", flush=True)
                 records.append(rec)
                 print(f"{name:22s} {state}: {rec['wall_s']:7.1f} s wall {rec['cpu_s']:7.1f} s CPU, "
                       f"compile {rec['compile_s']:6.1f} s, {rec['launches']} launches {', '.join(rec['layouts'])}, "

@@ -42,7 +42,8 @@ ti.init = lambda *a, **kw: _init(*a, **{**kw, **args["options"]})   # the engine
 from pantotaichi.bench import _model
 from pantotaichi.config import EngineConfig
 from pantotaichi.engines import simulate
-cfg = EngineConfig(dt=1e-4, snapshot_every=0, steps_per_launch=5000, layout=args["layout"], lanes=args["lanes"])
+layout = "auto" if args["layout"] == "cold" else args["layout"]   # cold: PANTOTAICHI_LAYOUT=cold
+cfg = EngineConfig(dt=1e-4, snapshot_every=0, steps_per_launch=5000, layout=layout, lanes=args["lanes"])
 model = _model(args["n"], args["run_s"])
 cpu0 = time.process_time()
 res = simulate(model, "taichi", cfg)
@@ -52,7 +53,7 @@ for r in res:
     for a in (r.strip_force, r.pitch, r.strip_height, r.contact_position, r.friction):
         h.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
 out = {"compile_s": res[0].meta["compile_s"], "compile_cpu_s": cpu, "digest": h.hexdigest()[:16],
-       "layout": res[0].meta["layout"], "lanes": res[0].meta["lanes"]}
+       "layout": res[0].meta["layout"], "lanes": res[0].meta["lanes"], "tier": res[0].meta.get("tier")}
 if args["rate_n"]:
     big = _model(args["rate_n"], args["duration"])
     sim = big.n_instances * args["duration"]
@@ -82,7 +83,8 @@ def measure(layout: str, lanes: int, options: dict, *, n: int = 16, run_s: float
                 duration=duration, repeat=repeat, profile=profile)
     with (contextlib.nullcontext(cache) if cache else tempfile.TemporaryDirectory(prefix="ti-cold-")) as cache:
         env = dict(os.environ, TI_OFFLINE_CACHE_FILE_PATH=cache, TI_SKIP_VERSION_CHECK="ON",
-                   ENABLE_TAICHI_HEADER_PRINT="False", PANTOTAICHI_LAYOUT="auto")
+                   ENABLE_TAICHI_HEADER_PRINT="False", PANTOTAICHI_LAYOUT="cold" if layout == "cold" else "auto",
+                   PANTOTAICHI_BACKGROUND_COMPILE="0")
         proc = subprocess.run([sys.executable, "-c", CHILD, json.dumps(args)], env=env, capture_output=True,
                               text=True, check=False)
     if proc.returncode != 0:
@@ -97,7 +99,8 @@ def measure(layout: str, lanes: int, options: dict, *, n: int = 16, run_s: float
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--layout", default="lanes", choices=("scalar", "lanes"))
+    ap.add_argument("--layout", default="lanes", choices=("scalar", "lanes", "cold"),
+                    help="cold: the cold tier of engines/lanetiers.py (W = 4, CFG optimisation off for that kernel only)")
     ap.add_argument("--lanes", type=int, default=8)
     ap.add_argument("--option", action="append", default=[], help="Taichi init option name=value (repeat)")
     ap.add_argument("--n", type=int, default=16, help="instances of the compile run")

@@ -7,6 +7,9 @@ import pytest
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
+# No background compile of the fast lane kernel from the suite's runs (engines/precompile.py):
+# a detached 3-minute compile would compete with the tests for the cores.
+os.environ.setdefault("PANTOTAICHI_BACKGROUND_COMPILE", "0")
 # The suite runs the layout users get: EngineConfig.layout = "auto" (issue 15, item 6). auto takes
 # the lanes only for a lane kernel already compiled on this machine (engines/lanecache.py) or a
 # run long enough to repay a cold compile, so a short test never compiles an 8-lane kernel cold

@@ -8,13 +8,14 @@ tested at W = 2 (a cold compile of ~20 s; W = 8 takes ~2–2.5 min): the same co
 only the number of lanes differs. One test runs the production width W = 8 once.
 """
 import os
+import time
 
 import numpy as np
 import pytest
 
 from pantotaichi.config import EngineConfig
 from pantotaichi.engines import simulate
-from pantotaichi.engines import taichi_engine as te
+from pantotaichi.engines import lanetiers, taichi_engine as te
 from pantotaichi.engines.taichi_kernels.layout import LaneSlots
 from pantotaichi.model import InstanceSpec, Timeline, build_model
 
@@ -113,25 +114,28 @@ def test_production_width_equals_scalar_bitwise():
 
 
 def test_auto_rule_and_override(monkeypatch):
-    """auto: lanes on the CPU once every thread gets a full lane group, scalar below that and
-    on GPUs; the environment overrides auto only; bad settings are refused."""
-    assert te.auto_lanes(8, 16, "x64", 2) == 8 and te.auto_lanes(8, 15, "x64", 2) == 1
+    """auto (every tier compiled): the lanes on the CPU from N = 5 on two threads (one lane
+    group beats three rounds of scalar instances), scalar below that and on GPUs; a cold
+    compile is paid only by a run long enough (tests/test_lanetiers.py has the rule itself);
+    the environment overrides auto only; bad settings are refused."""
+    assert te.auto_lanes(8, 16, "x64", 2) == 8 and te.auto_lanes(8, 2, "x64", 2) == 1
     assert te.auto_lanes(8, 10**5, "cuda", 1) == 1
-    # a kernel not compiled yet: lanes only for a run that repays the cold compile
-    cold = te.COLD_WORK_PER_THREAD * 2
-    assert te.auto_lanes(8, 16, "x64", 2, work=cold - 1, compiled=False) == 1
-    assert te.auto_lanes(8, 16, "x64", 2, work=cold, compiled=False) == 8
-    assert te.auto_lanes(8, 16, "x64", 2, work=1.0, compiled=True) == 8
+    # nothing compiled: the sweep-sized run takes the cold tier, a short one stays scalar
+    assert te.auto_lanes(8, 256, "x64", 2, work=256 * 5e4, compiled=set()) == 4
+    assert te.auto_lanes(8, 16, "x64", 2, work=1e5, compiled=set()) == 1
+    assert te.auto_lanes(8, 16, "x64", 2, work=1.0, compiled={"fast"}) == 8
     monkeypatch.setenv(te.LAYOUT_ENV, "auto")
     cpu = te.init_backend("cpu", "f64")
     n_full = 8 * te.cpu_threads()
     assert cpu.threads == te.cpu_threads() and cpu.arch == "x64" and cpu.block_dim == 1
     assert te.layout_lanes(EngineConfig(), n_full, cpu) == 8
-    assert te.layout_lanes(EngineConfig(), n_full - 1, cpu) == 1
+    assert te.layout_lanes(EngineConfig(), 1, cpu) == 1
     assert te.layout_lanes(EngineConfig(layout="scalar"), n_full, cpu) == 1
     assert te.layout_lanes(EngineConfig(layout="lanes", lanes=4), 1, cpu) == 4
     monkeypatch.setenv(te.LAYOUT_ENV, "scalar")
     assert te.layout_lanes(EngineConfig(), n_full, cpu) == 1
+    monkeypatch.setenv(te.LAYOUT_ENV, "cold")
+    assert te.layout_tier(EngineConfig(), 1, cpu) == lanetiers.COLD
     assert te.layout_lanes(EngineConfig(layout="lanes"), 1, cpu) == 8
     monkeypatch.setenv(te.LAYOUT_ENV, "simd")
     with pytest.raises(ValueError, match="PANTOTAICHI_LAYOUT"):
@@ -159,8 +163,11 @@ def test_auto_remembers_compiled_lane_kernels(monkeypatch, tmp_path):
     lanecache.mark_compiled(key)
     assert te.layout_lanes(EngineConfig(), n_full, cpu, work, consts) == 8
     assert (tmp_path / "pantotaichi-lanes" / key).exists()
-    lanecache._COMPILED.discard(key)                 # a later process: the marker alone
+    lanecache._COMPILED.discard(key)                 # this process, marker newer than its Taichi: not trusted
+    assert not lanecache.is_compiled(key)
+    monkeypatch.setattr(lanecache, "_INIT_TIME", [time.time() + 1.0])   # a later process: the marker alone
     assert lanecache.is_compiled(key)
     (tmp_path / "pantotaichi-lanes" / key).unlink()  # the cache cleared: forgotten
     assert not lanecache.is_compiled(key)
     assert lanecache.kernel_key(consts, 8, cpu) != lanecache.kernel_key(consts, 2, cpu)
+    assert lanecache.kernel_key(consts, 4, cpu) != lanecache.kernel_key(consts, 4, cpu, cfg_optimization=False)

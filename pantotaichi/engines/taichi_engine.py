@@ -25,7 +25,8 @@ from ..model import dynamics
 from ..model.state import State
 from ..config import BACKEND_ARCHS, LAYOUTS, PRECISIONS, EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
-from . import lanecache
+from . import lanecache, lanetiers
+from .lanetiers import Tier
 from .divergence import reason
 from .taichi_kernels.arrays import ArraySources, Launch, allocate, support_groups
 from .taichi_kernels.layout import LaneSlots, OutputRow
@@ -39,7 +40,9 @@ each lane's operations exactly as the scalar layout does, so results are bitwise
 in either layout, in any lane and any ensemble (docs/scheme.md). Measured cost: 1–2 % for
 the scalar layout, ≈ 5 % for 8 lanes."""
 LAYOUT_ENV = "PANTOTAICHI_LAYOUT"
-"""Environment variable that overrides ``EngineConfig.layout == "auto"`` (scalar | lanes | auto)."""
+"""Environment variable that overrides ``EngineConfig.layout == "auto"`` (scalar | lanes | auto,
+or ``cold``: the cold tier, W = 4 with the CFG optimisation off, :mod:`.lanetiers`)."""
+ENV_LAYOUTS = (*LAYOUTS, "cold")
 CPU_ARCHS = ("x64", "arm64")
 KERNEL_CACHE_SIZE = 8
 """Compiled kernel sets kept per process (:func:`_compiled`), the least recently used dropped
@@ -96,6 +99,7 @@ def init_backend(backend: str = "cpu", precision: str = "f64") -> Backend:
         ti.init(arch=[getattr(ti, a) for a in BACKEND_ARCHS[backend]], default_fp=fp, enable_fallback=True,
                 offline_cache=True, log_level=ti.WARN, fast_math=FAST_MATH)
     _compiled.cache_clear()
+    lanecache.note_init()
     _RUNTIME = None
     cfg = ti.lang.impl.current_cfg()
     arch = cfg.arch.name
@@ -125,17 +129,37 @@ def _frozen(value):
 
 
 @functools.lru_cache(maxsize=KERNEL_CACHE_SIZE)
-def _compiled(consts: tuple, lanes: int, arch: str):
-    """The kernel set of the constants ``consts`` (sorted (name, value) pairs), lane width and
-    arch: the compile key is these three and nothing else (the block size follows from the
-    arch). Cleared by :func:`init_backend` when Taichi re-initialises."""
+def _compiled(consts: tuple, lanes: int, arch: str, cfg_optimization: bool = True):
+    """The kernel set of the constants ``consts`` (sorted (name, value) pairs), lane width,
+    arch and CFG option of its tier: the compile key is these and nothing else (the block
+    size follows from the arch; another option is another set of Taichi kernels, so each
+    compiles with its own). Cleared by :func:`init_backend` when Taichi re-initialises."""
     from .taichi_kernels.kernels import make_kernels
     return make_kernels(dict(consts), lanes, block_dim_of(arch))
 
 
-def _kernels(consts: dict, lanes: int, backend: Backend):
-    """The (cached) kernels of ``consts`` and ``lanes`` for ``backend``."""
-    return _compiled(_frozen(sorted(consts.items())), int(lanes), backend.arch)
+def _kernels(consts: dict, lanes: int, backend: Backend, cfg_optimization: bool = True):
+    """The (cached) kernels of ``consts`` and ``lanes`` for ``backend`` (``cfg_optimization``:
+    the option their first launch compiles with, :func:`compile_options`)."""
+    return _compiled(_frozen(sorted(consts.items())), int(lanes), backend.arch, bool(cfg_optimization))
+
+
+@contextlib.contextmanager
+def compile_options(tier: Tier):
+    """Taichi's compile config set for ``tier`` while a kernel launches (the first launch
+    compiles it), restored after. ``ti.init`` options are process-wide, but Taichi reads the
+    config when it compiles a kernel and keeps the kernel's cache key from its first launch
+    (measured, 1.7.4: a kernel compiled with the CFG optimisation off is not recompiled by
+    later launches with it on, and the offline cache holds both variants under their own
+    keys), so a cold-tier kernel and a fully optimised one live in one process."""
+    import taichi as ti
+    cfg = ti.lang.impl.current_cfg()
+    saved = cfg.cfg_optimization
+    cfg.cfg_optimization = tier.cfg_optimization
+    try:
+        yield
+    finally:
+        cfg.cfg_optimization = saved
 
 
 def cpu_threads() -> int:
@@ -144,44 +168,69 @@ def cpu_threads() -> int:
     return int(ti.lang.impl.current_cfg().cpu_max_num_threads)
 
 
-COLD_WORK_PER_THREAD = 3e7
-"""Instance-steps per thread above which ``auto`` compiles a lane kernel cold: the lanes save
-≈ 4 µs of CPU per instance-step at dt 0.1 ms (5.8 → 1.7 µs, docs/benchmarks.md), a cold W = 8
-compile costs ≈ 120 s more than the scalar one, so a run of ≳ 120 s / 4 µs = 3·10⁷
-instance-steps per thread repays it (≈ 6000 instance-seconds at 0.1 ms on 2 threads)."""
+def _tier_key(consts: dict, tier: Tier, backend: Backend) -> str:
+    return lanecache.kernel_key(consts, tier.lanes, backend, tier.cfg_optimization)
 
 
 def auto_lanes(lanes: int, n_instances: int, arch: str, threads: int, work: float = math.inf,
-               compiled: bool = True) -> int:
-    """The ``auto`` layout's lane width: ``lanes`` on a CPU backend when the ensemble fills
-    every thread with a full lane group (N ≥ lanes × threads) and the lane kernel is either
-    ``compiled`` already (:mod:`.lanecache`) or the run's ``work`` (instance-steps) repays a
-    cold compile (:data:`COLD_WORK_PER_THREAD` per thread); else 1 (one instance per thread;
-    always on GPUs). docs/scheme.md, "Layout and backends", has the measured crossover."""
-    on_cpu = arch in CPU_ARCHS
-    repaid = compiled or work >= COLD_WORK_PER_THREAD * threads
-    return lanes if on_cpu and n_instances >= lanes * threads and repaid else 1
+               compiled=frozenset({"scalar", "cold", "fast"})) -> int:
+    """The ``auto`` layout's lane width for ``n_instances`` in one support group and ``work``
+    instance-steps (inf: a run of unknown length): :func:`.lanetiers.choose` on a CPU backend
+    (``compiled``: names of the tiers compiled here), 1 on GPUs. docs/scheme.md, "Layout and
+    backends", has the rule and the measured rates it uses."""
+    steps = work / max(n_instances, 1)
+    return lanetiers.choose((n_instances,), steps, threads, compiled, lanes=lanes, on_cpu=arch in CPU_ARCHS).lanes
+
+
+def layout_tier(config: EngineConfig, n_instances: int, backend: Backend, work: float = math.inf,
+                consts: dict | None = None, groups: tuple | None = None) -> Tier:
+    """The kernel tier of a run on ``backend`` (:mod:`.lanetiers`): ``config.layout`` (``auto``
+    may be overridden by the environment variable ``PANTOTAICHI_LAYOUT`` = scalar | lanes |
+    cold | auto, e.g. on a machine with a cold compile cache), ``config.lanes`` for
+    ``lanes``. ``work`` (instance-steps), ``consts`` (the kernel's compile-time constants,
+    for the compile memory :mod:`.lanecache`) and ``groups`` (instances per support group)
+    let ``auto`` weigh the cold compiles; without ``consts`` it answers as if every tier were
+    compiled."""
+    layout = config.layout
+    if layout == "auto":
+        layout = os.environ.get(LAYOUT_ENV, "auto").strip().lower() or "auto"
+        if layout not in ENV_LAYOUTS:
+            raise ValueError(f"{LAYOUT_ENV}={layout!r}: choose from {', '.join(ENV_LAYOUTS)}")
+    if layout == "scalar":
+        return lanetiers.SCALAR
+    if layout == "lanes":
+        return lanetiers.fast_tier(config.lanes)
+    if layout == "cold":
+        return lanetiers.COLD
+    groups = groups or (n_instances,)
+    steps = work / max(n_instances, 1)
+    threads = backend.threads if backend.on_cpu else 1
+    compiled = (lambda t: True) if consts is None else (lambda t: lanecache.is_compiled(_tier_key(consts, t, backend)))
+    return lanetiers.choose(groups, steps, threads, compiled, lanes=int(config.lanes), on_cpu=backend.on_cpu)
 
 
 def layout_lanes(config: EngineConfig, n_instances: int, backend: Backend, work: float = math.inf,
                  consts: dict | None = None) -> int:
-    """Lane width W of a run (1: the scalar layout) on ``backend``: ``config.layout`` (``auto``
-    may be overridden by the environment variable ``PANTOTAICHI_LAYOUT`` = scalar | lanes |
-    auto, e.g. on a machine with a cold compile cache), ``config.lanes`` for ``lanes``.
-    ``work`` (instance-steps) and ``consts`` (the kernel's compile-time constants) let ``auto``
-    weigh a cold compile; without them it answers as if the lane kernel were compiled."""
-    layout = config.layout
-    if layout == "auto":
-        layout = os.environ.get(LAYOUT_ENV, "auto").strip().lower() or "auto"
-        if layout not in LAYOUTS:
-            raise ValueError(f"{LAYOUT_ENV}={layout!r}: choose from {', '.join(LAYOUTS)}")
-    if layout == "scalar":
-        return 1
-    if layout == "lanes":
-        return int(config.lanes)
-    lanes = int(config.lanes)
-    compiled = consts is None or lanecache.is_compiled(lanecache.kernel_key(consts, lanes, backend))
-    return auto_lanes(lanes, n_instances, backend.arch, backend.threads if backend.on_cpu else 1, work, compiled)
+    """Lane width W of :func:`layout_tier` (1: the scalar layout)."""
+    return layout_tier(config, n_instances, backend, work, consts).lanes
+
+
+def _background(model, config: EngineConfig, backend: Backend, consts: dict, tier: Tier, groups: tuple,
+                steps: float) -> None:
+    """Start the fast tier's compile in a background process (:mod:`.precompile`) when ``auto``
+    ran ``tier`` only because the fast kernel is not compiled yet and it would pay here."""
+    from . import precompile
+    if config.layout != "auto" or not backend.on_cpu or not precompile.enabled():
+        return
+    if os.environ.get(LAYOUT_ENV, "auto").strip().lower() not in ("", "auto"):
+        return
+    fast_key = _tier_key(consts, lanetiers.fast_tier(config.lanes), backend)
+    compiled = lambda t: lanecache.is_compiled(_tier_key(consts, t, backend))   # noqa: E731
+    folder = lanecache.folder()
+    if folder is None or not lanetiers.wants_background(groups, steps, backend.threads, compiled, tier,
+                                                        lanes=int(config.lanes)):
+        return
+    precompile.start_fast_compile(model, config, backend, fast_key, folder)
 
 
 def _slots(model, lanes: int, order=None) -> LaneSlots:
@@ -214,12 +263,17 @@ class Advanced(NamedTuple):
 
 
 def _layout(model, config: EngineConfig, work: float = math.inf):
-    """Backend, compile-time constants and lane width of a run of ``model`` (``work``: its
-    instance-steps, for the ``auto`` layout's weighing of a cold compile; inf: not weighed)."""
+    """Backend, compile-time constants and kernel tier of a run of ``model`` (``work``: its
+    instance-steps, for the ``auto`` layout's weighing of the cold compiles; inf: not
+    weighed); may start the fast tier's background compile (:func:`_background`)."""
     backend = init_backend(config.backend, config.precision)
     consts = _constants(model, config)
-    lanes = layout_lanes(config, model.n_instances, backend, work, consts if math.isfinite(work) else None)
-    return backend, consts, lanes
+    if not math.isfinite(work):
+        return backend, consts, layout_tier(config, model.n_instances, backend)
+    groups = tuple(int(c) for c in np.bincount(support_groups(model)[1]))
+    tier = layout_tier(config, model.n_instances, backend, work, consts, groups)
+    _background(model, config, backend, consts, tier, groups, work / max(model.n_instances, 1))
+    return backend, consts, tier
 
 
 def advance_states(model, state, t: float, n_steps: int, config: EngineConfig | None = None, *,
@@ -230,11 +284,13 @@ def advance_states(model, state, t: float, n_steps: int, config: EngineConfig | 
     :func:`~pantotaichi.engines.numpy_engine.imex_step`, for the step-parity tests."""
     import taichi as ti
     config = config or EngineConfig()
-    backend, consts, lanes = _layout(model, config)
-    kern, slots = _kernels(consts, lanes, backend), _slots(model, lanes, order)
+    backend, consts, tier = _layout(model, config, work=model.n_instances * n_steps)
+    lanes = tier.lanes
+    kern, slots = _kernels(consts, lanes, backend, tier.cfg_optimization), _slots(model, lanes, order)
     pack = kern.advance_arrays(**allocate("advance", ArraySources(model, tuple(state), slots, config.dt), kern.real))
     launch = Launch(n_steps=n_steps, step0=0, t_start=t, dt=config.dt, stride=_stride(backend, slots.n_groups))
-    kern.advance(pack, kern.launch(**launch.values()))
+    with compile_options(tier):
+        kern.advance(pack, kern.launch(**launch.values()))
     ti.sync()
     new = tuple(slots.from_lanes(pack[name].to_numpy()) for name in ("qp", "vp", "qc", "vc"))
     alive, failed = (pack[name].to_numpy()[slots.first] for name in ("alive", "failed_step"))
@@ -245,10 +301,12 @@ def evaluate_states(model, t: float, state, config: EngineConfig | None = None) 
     """q̈_p (N, n_p), contact forces F (N, k) and beam loads Q_c (N, n_dof) of the ``evaluate``
     kernel at ``state`` = (q_p, q̇_p, q_c, q̇_c) and time t [s] (the right-hand-side parity test)."""
     config = config or EngineConfig()
-    backend, consts, lanes = _layout(model, config)
-    kern, slots = _kernels(consts, lanes, backend), _slots(model, lanes)
+    backend, consts, tier = _layout(model, config, work=0.0)
+    lanes = tier.lanes
+    kern, slots = _kernels(consts, lanes, backend, tier.cfg_optimization), _slots(model, lanes)
     pack = kern.evaluate_arrays(**allocate("evaluate", ArraySources(model, tuple(state), slots, config.dt), kern.real))
-    kern.evaluate(t, pack)
+    with compile_options(tier):
+        kern.evaluate(t, pack)
     return tuple(slots.from_lanes(pack[name].to_numpy()) for name in ("acc", "force", "load"))
 
 
@@ -259,9 +317,10 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
     import taichi as ti
     config = config or EngineConfig()
     plan = plan or step_plan(model.timeline, config.dt)   # engines.simulate builds it once
-    backend, consts, lanes = _layout(model, config, work=model.n_instances * plan.n_steps)
+    backend, consts, tier = _layout(model, config, work=model.n_instances * plan.n_steps)
+    lanes = tier.lanes
     t0 = time.perf_counter()
-    kern, slots = _kernels(consts, lanes, backend), _slots(model, lanes, order)
+    kern, slots = _kernels(consts, lanes, backend, tier.cfg_optimization), _slots(model, lanes, order)
     snap_every = max(int(config.snapshot_every), 0)
     per_launch = _launch_steps(config, plan, snap_every)
     n_rec = per_launch // plan.rec_every
@@ -271,17 +330,18 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
                   record=True, rec_every=plan.rec_every, snapshot=snap_every > 0, snap_every=max(snap_every, 1))
     run = _Launches(model, plan, kern, kern.advance_arrays(**allocate("advance", sources, kern.real)), slots, base,
                     per_launch)
-    run.launch(0, 0)                      # compiles (or loads from Taichi's offline cache)
+    with compile_options(tier):
+        run.launch(0, 0)                  # compiles (or loads from Taichi's offline cache)
     ti.sync()
     compile_s = time.perf_counter() - t0
-    if lanes > 1:
-        lanecache.mark_compiled(lanecache.kernel_key(consts, lanes, backend))
+    lanecache.mark_compiled(_tier_key(consts, tier, backend))
     out = run.all(progress, on_chunk)
     diverged = out["diverged"]
     reasons = [reason(plan.time(k + 1), plan.dt) if d else "" for d, k in zip(diverged, out["failed_step"])]
     meta = {"engine": "taichi", "backend": backend.arch, "dt": plan.dt, "precision": config.precision,
             "wall_s": out["wall_s"], "cpu_s": out["cpu_s"], "compile_s": compile_s, "n_instances": model.n_instances,
-            "layout": "lanes" if lanes > 1 else "scalar", "lanes": lanes, "n_slots": len(slots.slots),
+            "layout": "lanes" if lanes > 1 else "scalar", "lanes": lanes, "tier": tier.name,
+            "n_slots": len(slots.slots),
             "scheme": "imex-heun-trapezoidal", "order": 2}
     return build_results(model, plan, out["rec"], out["snaps"], snap_every, diverged, reasons, meta,
                          extended=extended, keep_histories=config.keep_histories)
