@@ -98,6 +98,25 @@ def run_case(name: str, args: list, env_extra: dict, caches: Path, work: Path) -
     return rec
 
 
+def stop_background(caches: Path) -> int | None:
+    """End a background compile still running in ``caches`` (before its folder is removed):
+    SIGTERM to the pid in its lock; that pid, or None."""
+    import signal
+    lock = caches / "taichi" / "pantotaichi-lanes" / "background.lock"
+    try:
+        pid = int(lock.read_text().strip())
+        os.kill(pid, signal.SIGTERM)
+    except (OSError, ValueError):
+        return None
+    for _ in range(100):
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    return pid
+
+
 def wait_background(caches: Path, timeout: float) -> dict | None:
     """Wait for a background compile in ``caches`` to end (its lock gone); its wall wait and
     the worker's report (a JSON line in ``background.log``), or None when none was started."""
@@ -145,6 +164,8 @@ def main(argv=None) -> int:
                         print(f"{name:22s} background compile: waited {rec['background']['waited_s']} s, "
                               f"{rec['background']['reports']}", flush=True)
                 records.append(rec)
+                if state == ("warm" if args.warm else "cold"):
+                    rec["background_stopped"] = stop_background(caches)
                 print(f"{name:22s} {state}: {rec['wall_s']:7.1f} s wall {rec['cpu_s']:7.1f} s CPU, "
                       f"compile {rec['compile_s']:6.1f} s, {rec['launches']} launches {', '.join(rec['layouts'])}, "
                       f"load {rec['load_before']}→{rec['load_after']}, rc {rec['rc']}", flush=True)

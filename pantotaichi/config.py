@@ -31,8 +31,9 @@ PRECISION_ENGINES = {"f64": ENGINES, "f32": ("taichi",)}
 LAYOUTS = ("auto", "scalar", "lanes")
 """Taichi kernel layouts (docs/scheme.md, "Layout and backends"): ``scalar`` one instance per
 thread, ``lanes`` a lane group of ``EngineConfig.lanes`` instances per thread in SIMD
-lockstep, ``auto`` lanes on a CPU backend when the ensemble fills every thread with full
-lane groups, scalar otherwise and on GPUs. The layout changes the speed, not the results."""
+lockstep, ``auto`` the kernel tier (scalar, W = 4 cold-compile tier, W = ``lanes``) of least
+modelled run time, cold compiles included (``engines/lanetiers.py``), scalar on GPUs. The
+layout changes the speed, not the results."""
 MAX_LANES = 16
 AUTO_DT = "auto"
 """``dt = "auto"``: the largest step whose estimated index error is below ``tolerance``

@@ -93,7 +93,7 @@ def test_fast_compile_job(monkeypatch, tmp_path):
     monkeypatch.setenv(precompile.BACKGROUND_ENV, "1")
     model = _model(3, 0.01)
     assert precompile.start_fast_compile(model, EngineConfig(), backend, "k" * 24, tmp_path) == 12345
-    assert seen["command"][1:3] == ["-m", "pantotaichi.engines.precompile"]
+    assert seen["command"][1:3] == ["-m", "pantotaichi.engines.precompile_worker"]
     job = pickle.loads((tmp_path / ("k" * 24 + ".job")).read_bytes())
     assert job["model"].n_instances == 1 and job["key"] == "k" * 24 and job["config"] == EngineConfig()
     assert seen["env"]["TI_CPU_MAX_NUM_THREADS"] == str(backend.threads)

@@ -4,7 +4,7 @@ Taichi's offline cache.
 
 :func:`start` launches, at most one at a time per offline-cache folder, a detached process
 (its own session, ``nice`` 19, stdin closed, output to a log beside the lock) that runs
-``python -m pantotaichi.engines.precompile JOB``: it loads the one-instance model and engine
+``python -m pantotaichi.engines.precompile_worker JOB`` (:mod:`.precompile_worker`): it loads the one-instance model and engine
 settings the foreground pickled into ``JOB``, initialises Taichi as
 ``taichi_engine.init_backend`` does with the foreground's thread count
 (``TI_CPU_MAX_NUM_THREADS``; Taichi keys its cache by it) and offline-cache folder, launches
@@ -20,7 +20,6 @@ suite does (tests/conftest.py).
 """
 from __future__ import annotations
 
-import json
 import os
 import pickle
 import subprocess
@@ -128,42 +127,7 @@ def start_fast_compile(model, config, backend, key: str, folder: Path) -> int | 
     import taichi as ti
     env = dict(os.environ, TI_CPU_MAX_NUM_THREADS=str(backend.threads),
                TI_OFFLINE_CACHE_FILE_PATH=str(ti.lang.impl.current_cfg().offline_cache_file_path))
-    pid = start([sys.executable, "-m", "pantotaichi.engines.precompile", str(job)], folder, env=env)
+    pid = start([sys.executable, "-m", "pantotaichi.engines.precompile_worker", str(job)], folder, env=env)
     if pid is None:
         job.unlink(missing_ok=True)
     return pid
-
-
-def _work(job_path: Path) -> dict:
-    """The worker: compile the fast tier of the job's model, write Taichi's cache, mark it."""
-    import dataclasses
-    import numpy as np
-    import taichi as ti
-    from . import lanecache, taichi_engine as te
-    job = pickle.loads(job_path.read_bytes())
-    job_path.unlink(missing_ok=True)
-    model, config = job["model"], job["config"]
-    config = dataclasses.replace(config, layout="lanes", backend=job["backend"], precision=job["precision"])
-    t0, cpu0 = time.perf_counter(), time.process_time()
-    state = (model.q_start, np.zeros_like(model.q_start), model.qc_start, np.zeros_like(model.qc_start))
-    te.advance_states(model, state, model.timeline.t_start, 0, config)
-    marker = lanecache.marker_path(job["key"])
-    ti.reset()                                   # Taichi writes its offline cache here
-    lanecache.write_marker(marker)
-    return {"key": job["key"], "lanes": config.lanes, "compile_s": time.perf_counter() - t0,
-            "compile_cpu_s": time.process_time() - cpu0, "pid": os.getpid()}
-
-
-def main(argv=None) -> int:
-    job = Path((argv or sys.argv[1:])[0])
-    lock = job.parent / LOCK_NAME
-    try:
-        print(json.dumps(_work(job)), flush=True)
-        return 0
-    finally:
-        if lock.exists() and lock.read_text().strip() == str(os.getpid()):
-            release(lock)
-
-
-if __name__ == "__main__":
-    sys.exit(main())
