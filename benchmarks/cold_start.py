@@ -9,7 +9,8 @@ temporary directory, then (``--warm``) once more on the caches the first run fil
   (``engines/lanetiers.py``: W = 1; W = 4 with Taichi's CFG optimisation off; W = 8)
   (``compile_s``, the first launch, from ``Result.meta``);
 * ``run``: ``pantotaichi run --speed 120`` (layout ``auto``);
-* ``sweep_256``: ``pantotaichi sweep`` of 256 instances (kb × cb, 16 × 16, 5 s each);
+* ``sweep_256`` / ``sweep_1024``: ``pantotaichi sweep`` of 256 / 1024 instances (kb × cb,
+  16 × 16 / 32 × 32; the line's 5 s protocol, 2 s of it simulated);
 * ``reproduce``: ``pantotaichi reproduce`` (budget and figures included) with ``--seeds``
   as given (default 1 and the CLI's default 16).
 
@@ -64,6 +65,7 @@ CASES = {
     "compile_lanes": (["run", "--speed", "120", "--json"], {"PANTOTAICHI_LAYOUT": "lanes"}),
     "run": (["run", "--speed", "120", "--json"], {}),
     "sweep_256": (SWEEP, {}),
+    "sweep_1024": (["sweep", "--set", "kb=2500:4500:32", "--set", "cb=60:100:32", "--json"], {}),
 }
 
 
