@@ -82,3 +82,34 @@ def test_background_compile_only_where_the_fast_kernel_would_pay():
     assert not lt.wants_background((16,), 100, 2, set(), lt.SCALAR)              # a test's 0.1 s run
     assert not lt.wants_background((256,), math.inf, 2, set(), cold)
     assert lt.wants_background((16,), SWEEP_STEPS, 2, set(), lt.SCALAR)
+
+
+def _session(runs, compiled=()):
+    """The tiers a process picks for ``runs`` ((groups, steps) each), carrying the credit of
+    :func:`lanetiers.regrets` and compiling what it picks, as ``taichi_engine.layout_tier`` does."""
+    compiled, credit, picks = set(compiled), {}, []
+    for groups, steps in runs:
+        tier = lt.choose(groups, steps, 2, compiled, credit=credit)
+        for name, lost in lt.regrets(groups, steps, 2, tier).items():
+            credit[name] = credit.get(name, 0.0) + lost
+        compiled.add(tier.name)
+        picks.append(tier.name)
+    return picks, credit
+
+
+def test_chunked_sweep_pays_the_cold_compile_once_its_chunks_lost_as_much():
+    """A 1024-instance sweep in four chunks of 256 (2 s at 0.1 ms: 2·10⁴ steps): no chunk
+    alone repays the cold tier (24.8 s scalar against 26.2 s modelled), but after two scalar
+    chunks have lost 2 × 8.6 s the third compiles it (ski rental: pay once the rent paid
+    equals the price)."""
+    picks, credit = _session([((256,), 2e4)] * 4)
+    assert picks == ["scalar", "scalar", "cold", "cold"]
+    assert credit["cold"] == pytest.approx(2 * (2e4 * 128 * 5.8e-6 - 2e4 * 32 * 4 * 1.7e-6 / 0.7))
+    assert credit["fast"] < lt.fast_tier().compile_cpu_s
+
+
+def test_many_short_runs_never_add_up_to_a_compile():
+    """A test suite's runs (16 instances, 10⁴ steps: 0.46 s scalar) lose < 1 s each for want
+    of the lanes: they add no credit, so a thousand of them stay scalar."""
+    picks, credit = _session([((16,), 1e4)] * 1000)
+    assert set(picks) == {"scalar"} and credit == {}

@@ -73,32 +73,55 @@ def n_groups(groups: tuple, lanes: int) -> int:
     return sum(-(-int(g) // lanes) for g in groups)
 
 
-def run_seconds(tier: Tier, groups: tuple, steps: float, threads: int, compiled: bool) -> float:
+def run_seconds(tier: Tier, groups: tuple, steps: float, threads: int, compiled: bool, credit: float = 0.0) -> float:
     """Modelled wall time [s] of ``steps`` steps of the ensemble (``groups``: instances per
     support group) in ``tier`` on ``threads`` free cores: its cold compile unless
-    ``compiled``, then rounds of ``threads`` lane groups, each group-step costing
-    W × ``step_cpu_s``."""
+    ``compiled`` (less ``credit`` [s], :func:`regrets`), then rounds of ``threads`` lane
+    groups, each group-step costing W × ``step_cpu_s``."""
     rounds = -(-n_groups(groups, tier.lanes) // max(int(threads), 1))
-    return (0.0 if compiled else tier.compile_cpu_s) + steps * rounds * tier.lanes * tier.step_cpu_s
+    compile_s = 0.0 if compiled else max(tier.compile_cpu_s - credit, 0.0)
+    return compile_s + steps * rounds * tier.lanes * tier.step_cpu_s
 
 
-def choose(groups: tuple, steps: float, threads: int, compiled, *, lanes: int = 8, on_cpu: bool = True) -> Tier:
+def choose(groups: tuple, steps: float, threads: int, compiled, *, lanes: int = 8, on_cpu: bool = True,
+           credit: dict | None = None) -> Tier:
     """The tier ``auto`` runs: the one of least :func:`run_seconds` (a tie goes to the simpler
     tier), ``compiled`` the names of the tiers already compiled here (a set, or a callable
-    of a tier); scalar on GPUs and for ``lanes`` = 1. ``steps`` = inf: a run of unknown
-    length (every compile repaid)."""
+    of a tier), ``credit`` the seconds this process already lost for want of each tier
+    (name → s, :func:`regrets`), counted against its cold compile; scalar on GPUs and for
+    ``lanes`` = 1. ``steps`` = inf: a run of unknown length (every compile repaid)."""
     if not on_cpu or lanes <= 1:
         return SCALAR
     is_compiled = compiled if callable(compiled) else (lambda t: t.name in compiled)
+    credit = credit or {}
     best, best_s = None, math.inf
     for tier in tiers(lanes):
         if math.isinf(steps):
             cost = run_seconds(tier, groups, 1.0, threads, True)
         else:
-            cost = run_seconds(tier, groups, steps, threads, bool(is_compiled(tier)))
+            cost = run_seconds(tier, groups, steps, threads, bool(is_compiled(tier)), credit.get(tier.name, 0.0))
         if cost < best_s:
             best, best_s = tier, cost
     return best
+
+
+def regrets(groups: tuple, steps: float, threads: int, chosen: Tier, *, lanes: int = 8) -> dict:
+    """Seconds each other tier, had it been compiled, would have saved on this run against
+    ``chosen`` (name → s; only savings of at least :data:`BACKGROUND_MIN_SAVING_S`, so the
+    0.1 s runs of a test suite never add up to a cold compile). Summed over a process's runs of one kernel's constants
+    they are the ``credit`` of :func:`choose`: a cold compile is paid once the runs without
+    it have lost as much as it costs (the ski-rental rule: at most twice the best cost in
+    hindsight), so a sweep in chunks or a study of many launches, each too short to repay a
+    compile on its own, still gets the faster kernel."""
+    if math.isinf(steps) or lanes <= 1:
+        return {}
+    ran = run_seconds(chosen, groups, steps, threads, True)
+    out = {}
+    for tier in tiers(lanes):
+        gain = ran - run_seconds(tier, groups, steps, threads, True)
+        if tier.name != chosen.name and gain >= BACKGROUND_MIN_SAVING_S:
+            out[tier.name] = gain
+    return out
 
 
 BACKGROUND_MIN_SAVING_S = 1.0

@@ -172,6 +172,22 @@ def _tier_key(consts: dict, tier: Tier, backend: Backend) -> str:
     return lanecache.kernel_key(consts, tier.lanes, backend, tier.cfg_optimization)
 
 
+CREDIT_SIZE = 64
+"""Kernel constant sets whose lost seconds (:func:`.lanetiers.regrets`) a process keeps, the
+oldest dropped first: the ``auto`` rule's memory of the runs it made without a faster tier."""
+_CREDIT: dict = {}
+"""(frozen constants, lane width, backend arch) → {tier name: seconds lost for want of it}.
+It changes which kernel runs, never a result (every tier is bitwise the same)."""
+
+
+def _credit(consts: dict, config: EngineConfig, backend: Backend) -> dict:
+    """This process's credit towards each tier's cold compile for ``consts`` (a live dict)."""
+    key = (_frozen(sorted(consts.items())), int(config.lanes), backend.arch)
+    if key not in _CREDIT and len(_CREDIT) >= CREDIT_SIZE:
+        _CREDIT.pop(next(iter(_CREDIT)))
+    return _CREDIT.setdefault(key, {})
+
+
 def auto_lanes(lanes: int, n_instances: int, arch: str, threads: int, work: float = math.inf,
                compiled=frozenset({"scalar", "cold", "fast"})) -> int:
     """The ``auto`` layout's lane width for ``n_instances`` in one support group and ``work``
@@ -205,8 +221,15 @@ def layout_tier(config: EngineConfig, n_instances: int, backend: Backend, work: 
     groups = groups or (n_instances,)
     steps = work / max(n_instances, 1)
     threads = backend.threads if backend.on_cpu else 1
-    compiled = (lambda t: True) if consts is None else (lambda t: lanecache.is_compiled(_tier_key(consts, t, backend)))
-    return lanetiers.choose(groups, steps, threads, compiled, lanes=int(config.lanes), on_cpu=backend.on_cpu)
+    if consts is None:
+        return lanetiers.choose(groups, steps, threads, lambda t: True, lanes=int(config.lanes), on_cpu=backend.on_cpu)
+    credit = _credit(consts, config, backend)
+    compiled = lambda t: lanecache.is_compiled(_tier_key(consts, t, backend))   # noqa: E731
+    tier = lanetiers.choose(groups, steps, threads, compiled, lanes=int(config.lanes), on_cpu=backend.on_cpu,
+                            credit=credit)
+    for name, lost in lanetiers.regrets(groups, steps, threads, tier, lanes=int(config.lanes)).items():
+        credit[name] = credit.get(name, 0.0) + lost
+    return tier
 
 
 def layout_lanes(config: EngineConfig, n_instances: int, backend: Backend, work: float = math.inf,
