@@ -113,3 +113,11 @@ def test_many_short_runs_never_add_up_to_a_compile():
     of the lanes: they add no credit, so a thousand of them stay scalar."""
     picks, credit = _session([((16,), 1e4)] * 1000)
     assert set(picks) == {"scalar"} and credit == {}
+
+
+def test_step_cost_scales_with_the_beam():
+    """Half of a step is the beam's at the rated 130 dofs (the roofline): a 562-dof line
+    costs 2.16 steps of the rated line, a 66-dof one 0.75."""
+    assert lt.step_scale(130) == pytest.approx(1.0)
+    assert lt.step_scale(562) == pytest.approx(0.5 + 0.5 * 562 / 130)
+    assert lt.step_scale(66) == pytest.approx(0.75, abs=0.01)

@@ -49,6 +49,18 @@ COLD_RATE_VS_FAST = 0.70
 """W = 4 with the CFG optimisation off, per CPU second, relative to the W = 8 kernel
 (docs/scheme.md, "Cold compile of the lane kernel": 0.70)."""
 COLD_LANES = 4
+RATED_DOFS = 130
+"""Beam dofs of the model the step costs above were measured on (``bench._model``)."""
+BEAM_SHARE = 0.5
+"""Share of a step that is the beam's (banded, linear in the dofs) at :data:`RATED_DOFS`:
+1.04 of 2.07 µs (docs/benchmarks.md, the roofline); the rest (contacts, pantograph) does not
+depend on the line."""
+
+
+def step_scale(n_dof: int) -> float:
+    """A step's cost on a line of ``n_dof`` beam dofs relative to the rated one (every tier
+    alike: it moves only the balance of steps against compiles)."""
+    return (1.0 - BEAM_SHARE) + BEAM_SHARE * n_dof / RATED_DOFS
 
 SCALAR = Tier("scalar", 1, True, SCALAR_STEP_CPU_S, 10.0)
 COLD = Tier("cold", COLD_LANES, False, FAST_STEP_CPU_S / COLD_RATE_VS_FAST, 20.0)

@@ -294,6 +294,7 @@ def _layout(model, config: EngineConfig, work: float = math.inf):
     if not math.isfinite(work):
         return backend, consts, layout_tier(config, model.n_instances, backend)
     groups = tuple(int(c) for c in np.bincount(support_groups(model)[1]))
+    work = work * lanetiers.step_scale(model.line.n_dof)       # steps at the rated line's cost
     tier = layout_tier(config, model.n_instances, backend, work, consts, groups)
     _background(model, config, backend, consts, tier, groups, work / max(model.n_instances, 1))
     return backend, consts, tier
