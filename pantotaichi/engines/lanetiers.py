@@ -5,8 +5,9 @@ Three tiers, each a lane width W and a Taichi compile option, with its measured 
 
 * ``scalar``: W = 1, Taichi's full optimisation: ≈ 10 s of CPU to compile cold, 5.8 µs of
   CPU per instance-step (dt 0.1 ms, multibody, docs/benchmarks.md "Against the targets");
-* ``cold``: W = 4 with Taichi's CFG optimisation off: ≈ 20 s cold (19.8–22.4 s CPU,
-  docs/scheme.md "Cold compile of the lane kernel"), 0.70× the W = 8 rate per CPU second;
+* ``cold``: W = 4 with Taichi's CFG optimisation off for that kernel only: ≈ 20 s cold
+  (18.3 s of CPU on the idle machine, 19.8–26 s loaded; docs/scheme.md "Cold compile of the
+  lane kernel", docs/benchmarks.md), 0.70× the W = 8 rate per CPU second;
 * ``fast``: W = ``EngineConfig.lanes`` (8) with full optimisation: 184–308 s cold, 1.7 µs
   per instance-step; the warm fast kernel (≥ 100 instance-s/s at N = 256 on two cores).
 
