@@ -100,3 +100,41 @@ def test_fast_compile_job(monkeypatch, tmp_path):
     assert seen["env"]["TI_OFFLINE_CACHE_FILE_PATH"]
     monkeypatch.setenv(precompile.BACKGROUND_ENV, "0")
     assert precompile.start_fast_compile(model, EngineConfig(), backend, "k" * 24, tmp_path) is None
+
+
+KEY_PROBE = """
+import sys, taichi as ti
+ti.init(arch=ti.cpu, offline_cache=True, log_level=ti.WARN)
+cfg = ti.lang.impl.current_cfg()
+@ti.kernel
+def k(x: ti.types.ndarray()):
+    for i in range(x.shape[0]):
+        x[i] += 1.0
+a = ti.ndarray(ti.f64, 4)
+if sys.argv[1] == "toggle":          # as taichi_engine.compile_options does
+    cfg.cfg_optimization = False
+    k(a)
+    cfg.cfg_optimization = True
+k(a)
+k(a)
+ti.sync()
+"""
+
+
+def test_taichi_keeps_a_kernels_first_compile_options(tmp_path):
+    """The premise of taichi_engine.compile_options (Taichi 1.7.4): a kernel compiles with the
+    config of its first launch and keeps that cache key, so later launches with the option
+    restored do not recompile it; the offline cache holds each option's variant apart."""
+    import subprocess
+    cache, probe = tmp_path / "cache", tmp_path / "probe.py"
+    probe.write_text(KEY_PROBE)                        # Taichi reads a kernel's source from its file
+    env = dict(os.environ, TI_OFFLINE_CACHE_FILE_PATH=str(cache), TI_SKIP_VERSION_CHECK="ON")
+
+    def entries(mode):
+        subprocess.run([sys.executable, str(probe), mode], env=env, check=True, capture_output=True)
+        return {p.name for p in cache.rglob("*.tic")}
+
+    first = entries("toggle")
+    assert entries("toggle") == first                  # the CFG-off variant, loaded: nothing new
+    plain = entries("plain")
+    assert len(plain - first) == 1                     # the default variant was never compiled before
