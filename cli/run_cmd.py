@@ -177,10 +177,7 @@ def run(
     specs = build_specs(speed, scenario.strip().lower(), friction_seed, height_seed, design)
     timeline = Timeline(t_end=run_end(t_end, length, speed), window_start=window_start, start=start.value)
     timeline.validate()
-    keys = None
-    if mode != Viewer.none.value or log_instances is not None:   # rerun takes ~0.5 s to import
-        from pantotaichi.io.rerun_io import parse_instances
-        keys = parse_instances(log_instances, len(specs))
+    keys = _rerun_keys(mode, log_instances, len(specs))
     if deflection_every < 1:
         raise ValueError(f"--deflection-every must be ≥ 1, got {deflection_every}")
     config = EngineConfig(dt=parse_dt(dt, "--dt"), tolerance=tolerance, snapshot_every=0 if window else snapshot_every,
@@ -198,6 +195,15 @@ def run(
         logger = RerunLogger(model, mode, rrd_path=rrd, keys=keys, params=eff)
     results = _execute(run, model, mcap, logger, deflection_every, eff.label)
     _report(results, logger, mcap, json_out, eff, choice, model.meta.get("stretch"))
+
+
+def _rerun_keys(mode: str, log_instances: Optional[str], n_instances: int):
+    """The instances ``--log-instances`` streams to Rerun (None: the logger's default); rerun is
+    imported only when a viewer or the option asks for it (~0.5 s)."""
+    if mode == Viewer.none.value and log_instances is None:
+        return None
+    from pantotaichi.io.rerun_io import parse_instances
+    return parse_instances(log_instances, n_instances)
 
 
 def _announce_dt(run, n_instances: int, yes: bool, spans: int | None = None):

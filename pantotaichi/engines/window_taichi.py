@@ -12,18 +12,20 @@ import numpy as np
 
 from ..model.window import Segment
 from .common import CHANNELS
-from .taichi_engine import _kernels, _layout, _slots, _stride
+from . import lanecache
+from .taichi_engine import _kernels, _layout, _slots, _stride, _tier_key, compile_options
 from .taichi_kernels.arrays import LANES, REAL, ArraySources, Launch, arrays_of
 from .taichi_kernels.layout import OutputRow
 
 
 class TaichiRunner:
     """Runs the segments of one windowed run (``config``, the step ``plan``) in Taichi; the
-    lane width is chosen once, on the first window (``taichi_engine._layout``)."""
+    kernel tier (lane width, compile option) is chosen once, on the first window
+    (``taichi_engine._layout``)."""
 
     def __init__(self, config, plan):
         self.config, self.plan = config, plan
-        self.lanes = None
+        self.tier = None
         self.meta = {"precision": config.precision}
         self.held = {}     # name → (contents, ti.ndarray, written by the kernel) of the last segment
 
@@ -57,17 +59,22 @@ class TaichiRunner:
 
     def _kernels(self, model):
         work = model.n_instances * self.plan.n_steps
-        backend, consts, lanes = _layout(model, self.config, work if self.lanes is None else math.inf)
-        self.lanes = lanes if self.lanes is None else self.lanes
-        self.meta.update(backend=backend.arch, layout="lanes" if self.lanes > 1 else "scalar", lanes=self.lanes)
-        return backend, _kernels(consts, self.lanes, backend)
+        backend, consts, tier = _layout(model, self.config, work if self.tier is None else math.inf)
+        self.tier = tier if self.tier is None else self.tier
+        self.meta.update(backend=backend.arch, layout="lanes" if self.lanes > 1 else "scalar", lanes=self.lanes,
+                         tier=self.tier.name)
+        return backend, consts, _kernels(consts, self.lanes, backend, self.tier.cfg_optimization)
+
+    @property
+    def lanes(self) -> int:
+        return self.tier.lanes
 
     def run(self, model, state, seg: Segment, alive, failed):
         """``seg.n_steps`` steps from global step ``seg.step0`` on ``model`` (the window) from
         ``state``: the segment's samples (N, n, …), the end state, alive and failed_step (N,)."""
         import taichi as ti
         plan = self.plan
-        backend, kern = self._kernels(model)
+        backend, consts, kern = self._kernels(model)
         slots = _slots(model, self.lanes)
         per_launch = max(plan.rec_every, (max(self.config.steps_per_launch, 1) // plan.rec_every) * plan.rec_every)
         sources = ArraySources(model, tuple(state), slots, plan.dt, per_launch // plan.rec_every, 1)
@@ -83,9 +90,12 @@ class TaichiRunner:
             steps = min(per_launch, end - done)
             struct.n_steps, struct.step0, struct.sample0 = steps, done, done // plan.rec_every + 1
             t0 = time.perf_counter()
-            kern.advance(pack, struct)
+            with compile_options(self.tier):     # the first launch compiles (or loads) with the tier's option
+                kern.advance(pack, struct)
             ti.sync()
-            self.meta.setdefault("compile_s", time.perf_counter() - t0)   # the first launch compiles or loads
+            if "compile_s" not in self.meta:
+                self.meta["compile_s"] = time.perf_counter() - t0
+                lanecache.mark_compiled(_tier_key(consts, self.tier, backend))
             n_rows = (done + steps) // plan.rec_every - done // plan.rec_every
             row.append_rows(pack["out"].to_numpy()[slots.first, :n_rows], rec)
             done += steps
