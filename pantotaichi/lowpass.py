@@ -20,6 +20,8 @@ outputs and one 4×4 step per block for the state, instead of a Python loop per 
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 BLOCK = 64
@@ -98,6 +100,15 @@ def _blocks(ss) -> tuple:
     return T, G, O, powers[BLOCK]
 
 
+@functools.lru_cache(maxsize=16)
+def _design(order: int, cutoff: float, fs: float) -> tuple:
+    """State space, block operators and the unit step's steady state ``zi`` of the filter
+    (cached: a sweep filters every instance at the same rate)."""
+    ss = _state_space(butter_sections(order, cutoff, fs))
+    A, B = ss[0], ss[1]
+    return ss, _blocks(ss), np.linalg.solve(np.eye(len(B)) - A, B)
+
+
 def filtfilt(x: np.ndarray, fs: float, cutoff: float, order: int = 4) -> np.ndarray:
     """Zero-phase Butterworth low-pass of ``x`` (n,) or (n, m) along axis 0, sampled at ``fs``
     [Hz], ``cutoff`` [Hz]: scipy's ``sosfiltfilt(butter(order, cutoff, fs=fs, output="sos"), x,
@@ -110,10 +121,7 @@ def filtfilt(x: np.ndarray, fs: float, cutoff: float, order: int = 4) -> np.ndar
         raise ValueError(f"the series has {x.shape[0]} samples; the filter's padding needs more than {pad}")
     if x.ndim == 2:
         return np.stack([filtfilt(x[:, j], fs, cutoff, order) for j in range(x.shape[1])], axis=1)
-    ss = _state_space(sections)
-    blocks = _blocks(ss)
-    A, B = ss[0], ss[1]
-    zi = np.linalg.solve(np.eye(len(B)) - A, B)       # steady state of a unit step
+    ss, blocks, zi = _design(order, float(cutoff), float(fs))
     ext = np.concatenate((2 * x[0] - x[pad:0:-1], x, 2 * x[-1] - x[-2:-(pad + 2):-1]))
     y = _filter(ss, blocks, ext, zi * ext[0])
     y = _filter(ss, blocks, y[::-1], zi * y[-1])[::-1]
