@@ -4,8 +4,6 @@ is a function of (constants, lane width, arch) only (``taichi_engine``), in a bo
 No kernel is compiled here but in :func:`test_one_kernel_serves_every_line` (one scalar kernel:
 building the kernel objects and the argpacks costs no LLVM work).
 """
-import dataclasses
-import inspect
 from dataclasses import replace
 
 import numpy as np
@@ -25,10 +23,8 @@ def model():
 
 
 def test_bundle_is_the_declaration(model):
-    """Each kernel's parameters are its scalars (``advance``: the fields of ``arrays.Launch``;
-    ``evaluate``: t) then exactly the declared arrays, in declaration order, in the generated
-    kernel's signature too; the allocation fills every one of them, lanes for the LANES kind,
-    i32 for INT."""
+    """Each kernel's argpack has exactly the declared arrays, in declaration order; the
+    allocation fills every one of them, lanes for the LANES kind, i32 for INT."""
     cpu = te.init_backend("cpu", "f64")
     consts = te._constants(model, EngineConfig())
     kern = te._kernels(consts, 2, cpu)
@@ -36,15 +32,14 @@ def test_bundle_is_the_declaration(model):
     state = (model.q_start, np.zeros_like(model.q_start), model.qc_start, np.zeros_like(model.qc_start))
     names = [a.name for a in arrays.KERNEL_ARRAYS]
     assert len(names) == len(set(names))
-    scalars = {"advance": [f.name for f in dataclasses.fields(arrays.Launch)], "evaluate": ["t"]}
-    for kernel, params, ti_kernel in (("advance", kern.advance_params, kern.advance),
-                                      ("evaluate", kern.evaluate_params, kern.evaluate)):
+    for kernel, pack_type in (("advance", kern.advance_arrays), ("evaluate", kern.evaluate_arrays)):
         declared = [a.name for a in arrays.arrays_of(kernel)]
-        assert [n for n, _ in params[0]] == scalars[kernel] and [n for n, _ in params[1]] == declared
-        assert list(inspect.signature(ti_kernel._primal.func).parameters) == scalars[kernel] + declared
+        assert list(pack_type.members) == declared
         nd = arrays.allocate(kernel, arrays.ArraySources(model, state, slots, 1e-4, 3, 2), kern.real)
         assert list(nd) == declared
+        pack = pack_type(**nd)
         for a in arrays.arrays_of(kernel):
+            assert pack[a.name] is nd[a.name]
             assert len(nd[a.name].shape) == a.ndim
     adv = arrays.allocate("advance", arrays.ArraySources(model, state, slots, 1e-4, 3, 2), kern.real)
     assert adv["qp"].shape == (slots.n_groups, model.n_coords) and adv["qp"].n == 2     # lanes of W = 2
@@ -67,14 +62,14 @@ def test_allocation_refuses_a_wrong_shape(model, monkeypatch):
 
 
 def test_launch_is_named():
-    """The kernel's scalar parameters are the fields of ``arrays.Launch``, in order; flags go
-    in as 0 | 1; the record-nothing launch says so (no step count stands in for it)."""
+    """The launch struct has the fields of ``arrays.Launch``; flags go in as 0 | 1; the
+    record-nothing launch says so (no step count stands in for it)."""
     cpu = te.init_backend("cpu", "f64")
     kern = te._kernels({"precision": "f64", "n_coords": 3, "n_contacts": 1, "contact_damped": False,
                         "variant": "lumped", "divergence_force": 1e5}, 1, cpu)
     quiet = arrays.Launch(n_steps=10, step0=0, t_start=0.0, dt=1e-4, stride=1)
     assert quiet.values()["record"] == 0 and quiet.values()["snapshot"] == 0
-    assert [n for n, _ in kern.advance_params[0]] == list(quiet.values())
+    assert list(kern.launch.members) == list(quiet.values())
     loud = arrays.Launch(n_steps=10, step0=0, t_start=0.0, dt=1e-4, stride=1, record=True, rec_every=5)
     assert loud.values()["record"] == 1 and loud.values()["rec_every"] == 5
     with pytest.raises(TypeError):

@@ -232,9 +232,9 @@ def advance_states(model, state, t: float, n_steps: int, config: EngineConfig | 
     config = config or EngineConfig()
     backend, consts, lanes = _layout(model, config)
     kern, slots = _kernels(consts, lanes, backend), _slots(model, lanes, order)
-    pack = allocate("advance", ArraySources(model, tuple(state), slots, config.dt), kern.real)
-    kern.run_advance(pack, Launch(n_steps=n_steps, step0=0, t_start=t, dt=config.dt,
-                                  stride=_stride(backend, slots.n_groups)))
+    pack = kern.advance_arrays(**allocate("advance", ArraySources(model, tuple(state), slots, config.dt), kern.real))
+    launch = Launch(n_steps=n_steps, step0=0, t_start=t, dt=config.dt, stride=_stride(backend, slots.n_groups))
+    kern.advance(pack, kern.launch(**launch.values()))
     ti.sync()
     new = tuple(slots.from_lanes(pack[name].to_numpy()) for name in ("qp", "vp", "qc", "vc"))
     alive, failed = (pack[name].to_numpy()[slots.first] for name in ("alive", "failed_step"))
@@ -247,8 +247,8 @@ def evaluate_states(model, t: float, state, config: EngineConfig | None = None) 
     config = config or EngineConfig()
     backend, consts, lanes = _layout(model, config)
     kern, slots = _kernels(consts, lanes, backend), _slots(model, lanes)
-    pack = allocate("evaluate", ArraySources(model, tuple(state), slots, config.dt), kern.real)
-    kern.run_evaluate(t, pack)
+    pack = kern.evaluate_arrays(**allocate("evaluate", ArraySources(model, tuple(state), slots, config.dt), kern.real))
+    kern.evaluate(t, pack)
     return tuple(slots.from_lanes(pack[name].to_numpy()) for name in ("acc", "force", "load"))
 
 
@@ -269,7 +269,8 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
     sources = ArraySources(model, state, slots, plan.dt, n_rec, n_rec // snap_every if snap_every else 1)
     base = Launch(n_steps=0, step0=0, t_start=plan.t_start, dt=plan.dt, stride=_stride(backend, slots.n_groups),
                   record=True, rec_every=plan.rec_every, snapshot=snap_every > 0, snap_every=max(snap_every, 1))
-    run = _Launches(model, plan, kern, allocate("advance", sources, kern.real), slots, base, per_launch)
+    run = _Launches(model, plan, kern, kern.advance_arrays(**allocate("advance", sources, kern.real)), slots, base,
+                    per_launch)
     run.launch(0, 0)                      # compiles (or loads from Taichi's offline cache)
     ti.sync()
     compile_s = time.perf_counter() - t0
@@ -288,9 +289,13 @@ def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool
 
 @dataclasses.dataclass
 class _Launches:
-    """The ``advance`` launches of one run: the kernels ``kern`` and their arrays ``pack``
-    ({name: ndarray}, ``arrays.allocate``), the lane ``slots``, the ``base`` launch (everything
-    but the steps and the first sample and snapshot of each launch) and the steps ``per_launch``."""
+    """The ``advance`` launches of one run: the kernels ``kern`` and their arrays ``pack`` (an
+    argpack), the lane ``slots``, the ``base`` launch (everything but the steps and the first
+    sample and snapshot of each launch) and the steps ``per_launch``.
+
+    The launch struct is built once from ``base``; before each launch only its per-launch
+    fields are set: building a ``ti.types.struct`` costs 0.1–0.3 ms of Python (Taichi 1.7.4,
+    measured), setting a field ≈ 2 µs."""
 
     model: object
     plan: object
@@ -300,13 +305,17 @@ class _Launches:
     base: Launch
     per_launch: int
 
+    def __post_init__(self):
+        self.struct = self.kern.launch(**self.base.values())
+
     def launch(self, steps: int, done: int) -> None:
         """``steps`` steps from step ``done`` (a multiple of the sample interval): the fields
         ``n_steps``, ``step0``, ``sample0`` and ``snap0`` of :class:`Launch`."""
-        b = self.base
-        snap0 = (done // b.rec_every) // b.snap_every + 1 if b.snapshot else 0
-        self.kern.run_advance(self.pack, dataclasses.replace(b, n_steps=steps, step0=done,
-                                                             sample0=done // b.rec_every + 1, snap0=snap0))
+        b, struct = self.base, self.struct
+        struct.n_steps, struct.step0 = steps, done
+        struct.sample0 = done // b.rec_every + 1
+        struct.snap0 = (done // b.rec_every) // b.snap_every + 1 if b.snapshot else 0
+        self.kern.advance(self.pack, struct)
 
     def all(self, progress, on_chunk) -> dict:
         """Every launch of the run: samples and snapshots decoded per instance after each,

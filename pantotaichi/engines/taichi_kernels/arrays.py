@@ -4,25 +4,16 @@
 kind (lanes of W reals, plain reals, i32), its number of dimensions, the kernels that take it
 and how it is filled from the run's inputs (:class:`ArraySources`). From it come
 
-- the kernel parameters: :func:`kernel_parameters` lists a kernel's parameters, the launch
-  scalars then its arrays in declaration order, with their Taichi types; ``kernels.py``
-  generates each kernel's signature from that list (``kernels.generated_kernel``: the
-  ndarrays are direct kernel arguments, as fast as hand-written positional ones) and hands
-  the pieces one bundle ``a`` (``a.qc``, ``a.out``, … by name, a ``ti.template()``) and the
-  launch ``launch`` (``launch.dt``, ``launch.record``);
+- the kernel parameters: :func:`argpack_type` is the ``ti.types.argpack`` of a kernel's
+  arrays, in declaration order (``kernels.py``: ``advance(a: …, launch: …)``); the kernel
+  pieces read ``a.qc``, ``a.out``, … by name and pass the bundle on as one ``ti.template()``;
 - the allocation: :func:`allocate` fills and converts every array of a kernel
   (``taichi_engine.py``); nothing else lists the arrays or their order.
 
-The scalar parameters of a launch are named too (:class:`Launch`). No value stands in for a
-meaning: ``record`` says whether samples are written, and an instance's divergence is
-``alive[slot] == 0`` with the step it failed at in ``failed_step[slot]``.
-
-Why not one ``ti.types.argpack`` of the arrays and a ``ti.types.struct`` launch: that was the
-first form of this bundle (issue 15), with bitwise the same results, but its W = 8 lane kernel
-cost 6–11 % more CPU per instance-step than the positional kernel it replaced, although
-its innermost loops are the same instructions (docs/benchmarks.md, "Issue 15: the bench side
-by side"). :func:`argpack_type` is kept for the measurement kernels of
-``benchmarks/roofline.py``.
+The scalar parameters of a launch are named too (:class:`Launch`, passed as a
+``ti.types.struct`` by value: the pieces read ``launch.dt``, ``launch.record``). No value
+stands in for a meaning: ``record`` says whether samples are written, and an instance's
+divergence is ``alive[slot] == 0`` with the step it failed at in ``failed_step[slot]``.
 
 Taichi-free at import (as ``layout.py``): the Taichi types are built inside the functions.
 """
@@ -159,34 +150,13 @@ def arrays_of(kernel: str) -> tuple:
     return tuple(a for a in KERNEL_ARRAYS if kernel in a.kernels)
 
 
-def ndarray_type(a: KernelArray, kt):
-    """The ``ti.types.ndarray`` of the kernel array ``a`` for the kernel types ``kt``
+def argpack_type(kernel: str, kt):
+    """``ti.types.argpack`` of ``kernel``'s arrays for the kernel types ``kt``
     (``typedefs.kernel_types``: precision, lane width)."""
     import taichi as ti
-    dtype = {LANES: kt.lane, REAL: kt.real, INT: ti.i32}[a.kind]
-    return ti.types.ndarray(dtype=dtype, ndim=a.ndim)
-
-
-def argpack_type(kernel: str, kt):
-    """``ti.types.argpack`` of ``kernel``'s arrays (declaration order) for the kernel types
-    ``kt``: the bundle as one argument, for the measurement kernels of
-    ``benchmarks/roofline.py`` (the engine's kernels take the arrays one by one)."""
-    import taichi as ti
-    return ti.types.argpack(**{a.name: ndarray_type(a, kt) for a in arrays_of(kernel)})
-
-
-def kernel_parameters(kernel: str, kt) -> tuple:
-    """(scalars, arrays) of ``kernel`` ("advance" | "evaluate"): each a tuple of
-    (name, Taichi type) in parameter order. ``advance``'s scalars are the fields of
-    :class:`Launch` (ints and flags i32, times ``kt.real``), ``evaluate``'s the time t [s];
-    the arrays are :func:`arrays_of` ``kernel`` in declaration order."""
-    import taichi as ti
-    if kernel == "advance":
-        kinds = {"int": ti.i32, "bool": ti.i32, "float": kt.real}
-        scalars = tuple((f.name, kinds[f.type]) for f in dataclasses.fields(Launch))
-    else:
-        scalars = (("t", kt.real),)
-    return scalars, tuple((a.name, ndarray_type(a, kt)) for a in arrays_of(kernel))
+    dtype = {LANES: kt.lane, REAL: kt.real, INT: ti.i32}
+    return ti.types.argpack(**{a.name: ti.types.ndarray(dtype=dtype[a.kind], ndim=a.ndim)
+                               for a in arrays_of(kernel)})
 
 
 def allocate(kernel: str, sources: ArraySources, real) -> dict:
@@ -211,7 +181,7 @@ def allocate(kernel: str, sources: ArraySources, real) -> dict:
 
 @dataclass(frozen=True, kw_only=True)
 class Launch:
-    """The scalar parameters of one ``advance`` launch (its first parameters, :func:`kernel_parameters`)."""
+    """The scalar parameters of one ``advance`` launch (a ``ti.types.struct``, :func:`launch_type`)."""
 
     n_steps: int
     """Steps of this launch."""
@@ -240,3 +210,9 @@ class Launch:
         """Field values as the struct takes them (flags as 0 | 1)."""
         return {k: int(v) if isinstance(v, bool) else v for k, v in dataclasses.asdict(self).items()}
 
+
+def launch_type(kt):
+    """``ti.types.struct`` of :class:`Launch` (ints and flags i32, times ``kt.real``)."""
+    import taichi as ti
+    kinds = {"int": ti.i32, "bool": ti.i32, "float": kt.real}
+    return ti.types.struct(**{f.name: kinds[f.type] for f in dataclasses.fields(Launch)})

@@ -3,19 +3,15 @@
 ``advance``: every live instance advances ``launch.n_steps`` IMEX steps and records its samples;
 ``evaluate``: contact forces, pantograph accelerations and beam loads at given states (the
 parity test with the numpy right-hand side). Both for a lane width W (``lanes.py``): one
-thread per lane group of W instances; W = 1 is one thread per instance. Their parameters
-(the launch scalars, then the arrays declared in ``arrays.py``) are generated from that
-declaration (:func:`generated_kernel`); the pieces see one bundle of the arrays.
+thread per lane group of W instances; W = 1 is one thread per instance. Their arrays are
+one argpack each (the bundle declared in ``arrays.py``), the launch scalars one struct.
 """
 
-import linecache
-import warnings
 from dataclasses import dataclass
-from types import SimpleNamespace
 
 import taichi as ti
 
-from .arrays import Launch, kernel_parameters
+from .arrays import argpack_type, launch_type
 from .beam import make_beam_stages
 from .contact import make_contact
 from .lanes import make_lane_ops
@@ -59,7 +55,7 @@ def make_run_group(c: dict, kt, ops, pieces, loads):
     W, keep_state, any_lane = kt.W, ops.keep_state, ops.any_lane
 
     @ti.func
-    def run_group(a: ti.template(), launch: ti.template(), g, live):
+    def run_group(a: ti.template(), launch, g, live):
         q, v, grp, alive = load_q(a.qp, g), load_q(a.vp, g), a.group[g], live
         dt = launch.dt
         for kk in range(launch.n_steps):
@@ -84,66 +80,23 @@ def make_run_group(c: dict, kt, ops, pieces, loads):
     return run_group
 
 
-def generated_kernel(name: str, params: tuple, body):
-    """A ``ti.kernel`` ``name`` whose parameters are ``params`` = (scalars, arrays), each a tuple
-    of (name, Taichi type) (:func:`.arrays.kernel_parameters`), and whose body is the
-    ``ti.func`` ``body(a, s)``: ``a`` bundles the array parameters by name (``a.qc``), ``s``
-    the scalars (``s.dt``), both ``SimpleNamespace`` s of Taichi expressions.
-
-    The kernel's source, ``def name(n_steps: …, …, qp: …, …): body(bundle(…), bundle(…))``, is
-    written from ``params`` and registered in ``linecache`` (Taichi parses a kernel from its
-    source). So its arrays are direct kernel arguments, not members of a ``ti.types.argpack``
-    (the argpack form cost 6–11 % more CPU in the W = 8 lane kernel, docs/benchmarks.md).
-    The signature has 30-odd positional parameters; it is the one exception to the rule of at
-    most 8 (``tests/test_architecture.py``, which reads the package's files and so never sees
-    it), and the rule's intent holds: no code writes or calls that signature by hand — it is
-    generated from the one declaration and called only by :meth:`KernelSet.run_advance` and
-    :meth:`KernelSet.run_evaluate`, which order the arguments from the same declaration.
-    """
-    scalars, arrays = params
-    names = [n for n, _ in scalars + arrays]
-    if len(set(names)) != len(names) or not all(n.isidentifier() and not n.startswith("_") for n in names):
-        raise ValueError(f"kernel {name}: parameter names must be distinct identifiers, got {names}")
-    signature = ", ".join(f"{n}: _types[{n!r}]" for n in names)
-    bundle = lambda group: ", ".join(f"{n}={n}" for n, _ in group)     # noqa: E731
-    source = (f"def {name}({signature}):\n"
-              f"    _body(_bundle({bundle(arrays)}), _bundle({bundle(scalars)}))\n")
-    filename = f"<pantotaichi generated kernel {name} {id(body):x}>"
-    linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
-    scope = {"_types": dict(scalars + arrays), "_body": body, "_bundle": SimpleNamespace}
-    # Taichi warns of any plain Python call in a kernel; this one only names the arguments
-    warnings.filterwarnings("ignore", message=r'.*non-taichi function "_bundle"', category=SyntaxWarning)
-    exec(compile(source, filename, "exec"), scope)      # noqa: S102 (source built from the declaration)
-    return ti.kernel(scope[name])
-
-
 @dataclass(frozen=True, kw_only=True)
 class KernelSet:
-    """The compiled kernels of one constant set and lane width, with their parameter lists.
+    """The compiled kernels of one constant set and lane width, with their parameter types.
 
-    ``advance``, ``evaluate``: the generated ``ti.kernel`` s (:func:`generated_kernel`), called
-    through :meth:`run_advance` and :meth:`run_evaluate`; ``advance_params``,
-    ``evaluate_params``: their (scalars, arrays) parameters (:func:`.arrays.kernel_parameters`).
-    ``real``: ti.f64 | ti.f32; ``lanes``: W; ``n_channels``: output row width."""
+    ``advance(a, launch)``: ``a`` an ``advance_arrays`` argpack (:func:`.arrays.allocate`),
+    ``launch`` a ``launch`` struct (:class:`.arrays.Launch`); ``evaluate(t, e)``: ``e`` an
+    ``evaluate_arrays`` argpack, t [s]. ``real``: ti.f64 | ti.f32; ``lanes``: W;
+    ``n_channels``: output row width."""
 
     advance: object
     evaluate: object
-    advance_params: tuple
-    evaluate_params: tuple
+    advance_arrays: object
+    evaluate_arrays: object
+    launch: object
     real: object
     lanes: int
     n_channels: int
-
-    def run_advance(self, arrays: dict, launch: Launch) -> None:
-        """Launch ``advance`` on the ndarrays ``arrays`` ({name: ndarray}, :func:`.arrays.allocate`)
-        for the :class:`~.arrays.Launch` ``launch``."""
-        values = launch.values()
-        scalars, names = self.advance_params
-        self.advance(*(values[n] for n, _ in scalars), *(arrays[n] for n, _ in names))
-
-    def run_evaluate(self, t: float, arrays: dict) -> None:
-        """Launch ``evaluate`` at time t [s] on the ndarrays ``arrays`` (:func:`.arrays.allocate`)."""
-        self.evaluate(t, *(arrays[n] for n, _ in self.evaluate_params[1]))
 
 
 def make_kernels(c: dict, lanes: int = 1, block_dim: int = 1) -> KernelSet:
@@ -157,9 +110,10 @@ def make_kernels(c: dict, lanes: int = 1, block_dim: int = 1) -> KernelSet:
     beam_stages = make_beam_stages(kt, ops)
     loads = make_state_loads(kt)
     run_group = make_run_group(c, kt, ops, (contact, panto_acc, beam_stages), loads)
+    advance_arrays, launch_struct = argpack_type("advance", kt), launch_type(kt)
 
-    @ti.func
-    def advance(a: ti.template(), launch: ti.template()):
+    @ti.kernel
+    def advance(a: advance_arrays, launch: launch_struct):
         """Advance every live lane group by ``launch.n_steps`` IMEX steps and record samples."""
         # Taichi's CPU backend hands out the outer range in blocks of several hundred
         # iterations, so a small ensemble would run on one core: spread the lane groups over
@@ -173,25 +127,23 @@ def make_kernels(c: dict, lanes: int = 1, block_dim: int = 1) -> KernelSet:
             if tid % launch.stride == 0 and ops.any_lane(live) == 1:
                 run_group(a, launch, g, live)
 
-    advance_params, evaluate_params = kernel_parameters("advance", kt), kernel_parameters("evaluate", kt)
-    evaluate = make_evaluate(kt, contact, panto_acc, beam_stages[3], loads)
-    return KernelSet(advance=generated_kernel("advance", advance_params, advance),
-                     evaluate=generated_kernel("evaluate", evaluate_params, evaluate),
-                     advance_params=advance_params, evaluate_params=evaluate_params, real=kt.real, lanes=W,
+    evaluate, evaluate_arrays = make_evaluate(kt, contact, panto_acc, beam_stages[3], loads)
+    return KernelSet(advance=advance, evaluate=evaluate, advance_arrays=advance_arrays,
+                     evaluate_arrays=evaluate_arrays, launch=launch_struct, real=kt.real, lanes=W,
                      n_channels=OutputRow(kt.k).width)
 
 
 def make_evaluate(kt, contact, panto_acc, scatter, loads):
-    """The body of the ``evaluate`` kernel (right-hand-side pieces at given states: the parity
-    test), a ``ti.func`` of the arrays ``e`` and the scalars ``s`` (time ``s.t`` [s])."""
+    """The ``evaluate`` kernel (right-hand-side pieces at given states: the parity test) and
+    the argpack type of its arrays."""
     k, lane = kt.k, kt.lane
     load_q, store_q = loads
+    evaluate_arrays = argpack_type("evaluate", kt)
 
-    @ti.func
-    def evaluate(e: ti.template(), s: ti.template()):
+    @ti.kernel
+    def evaluate(t: kt.real, e: evaluate_arrays):
         """Accelerations q̈_p, contact forces F and beam loads Q_c at the states (qp, vp, qc, vc)."""
         for g in range(e.qp.shape[0]):
-            t = s.t
             q, v = load_q(e.qp, g), load_q(e.vp, g)
             F, fr, el, nm, _mu, _s, _wire = contact(e, g, t, q, v)
             store_q(e.acc, g, panto_acc(g, t, q, v, F, fr, e.des, e.run))
@@ -201,4 +153,4 @@ def make_evaluate(kt, contact, panto_acc, scatter, loads):
                 e.load[g, i] = lane(0.0)
             scatter(e.load, g, el, nm, F, 1.0)
 
-    return evaluate
+    return evaluate, evaluate_arrays
