@@ -37,7 +37,9 @@ class Tier:
     ``taichi_engine.compile_options``)."""
     step_cpu_s: float
     """CPU seconds per instance-step of a full lane group (a group of W costs W times this
-    per step, padding lanes included) [s], dt 0.1 ms, f64, multibody, measured on the project's 2-core Xeon (docs/benchmarks.md; the 2026-12-17 EPYC runs the W = 8 kernel at a similar rate per CPU second)."""
+    per step, padding lanes included) [s], dt 0.1 ms, f64, multibody, measured on the
+    project's 2-core Xeon (docs/benchmarks.md; the 2026-12-17 EPYC runs the W = 8 kernel at a
+    similar rate per CPU second)."""
     compile_cpu_s: float
     """CPU seconds of a cold compile of this tier (empty offline cache) [s]."""
 
