@@ -62,7 +62,7 @@ def test_allocation_refuses_a_wrong_shape(model, monkeypatch):
 
 
 def test_launch_is_named():
-    """The launch struct has the fields of ``arrays.Launch``; flags go in as 0 | 1; the
+    """The launch argpack has the fields of ``arrays.Launch``; flags go in as 0 | 1; the
     record-nothing launch says so (no step count stands in for it)."""
     cpu = te.init_backend("cpu", "f64")
     kern = te._kernels({"precision": "f64", "n_coords": 3, "n_contacts": 1, "contact_damped": False,

@@ -377,9 +377,10 @@ class _Launches:
     argpack), the lane ``slots``, the ``base`` launch (everything but the steps and the first
     sample and snapshot of each launch) and the steps ``per_launch``.
 
-    The launch struct is built once from ``base``; before each launch only its per-launch
-    fields are set: building a ``ti.types.struct`` costs 0.1–0.3 ms of Python (Taichi 1.7.4,
-    measured), setting a field ≈ 2 µs."""
+    The launch argpack is built once from ``base``; before each launch only its per-launch
+    fields are set: building it costs ≈ 0.7 ms of Python (Taichi 1.7.4, measured), setting a
+    field ≈ 17 µs (a ``ti.types.struct``: 0.14 ms and 1.3 µs, but its fields reach the
+    kernel's loop through global temporaries: ``arrays.launch_type``)."""
 
     model: object
     plan: object

@@ -11,7 +11,9 @@ and how it is filled from the run's inputs (:class:`ArraySources`). From it come
   (``taichi_engine.py``); nothing else lists the arrays or their order.
 
 The scalar parameters of a launch are named too (:class:`Launch`, passed as a
-``ti.types.struct`` by value: the pieces read ``launch.dt``, ``launch.record``). No value
+``ti.types.argpack`` of scalars: the pieces read ``launch.dt``, ``launch.record``; a
+``ti.types.struct`` kernel argument would be copied into kernel-scope variables that Taichi
+hands to the parallel loop through its global temporaries, reloaded after every ndarray store). No value
 stands in for a meaning: ``record`` says whether samples are written, and an instance's
 divergence is ``alive[slot] == 0`` with the step it failed at in ``failed_step[slot]``.
 
@@ -181,7 +183,7 @@ def allocate(kernel: str, sources: ArraySources, real) -> dict:
 
 @dataclass(frozen=True, kw_only=True)
 class Launch:
-    """The scalar parameters of one ``advance`` launch (a ``ti.types.struct``, :func:`launch_type`)."""
+    """The scalar parameters of one ``advance`` launch (a ``ti.types.argpack``, :func:`launch_type`)."""
 
     n_steps: int
     """Steps of this launch."""
@@ -207,12 +209,15 @@ class Launch:
     """Index of the snapshot in row 0 of ``snap``."""
 
     def values(self) -> dict:
-        """Field values as the struct takes them (flags as 0 | 1)."""
+        """Field values as the launch argpack takes them (flags as 0 | 1)."""
         return {k: int(v) if isinstance(v, bool) else v for k, v in dataclasses.asdict(self).items()}
 
 
 def launch_type(kt):
-    """``ti.types.struct`` of :class:`Launch` (ints and flags i32, times ``kt.real``)."""
+    """``ti.types.argpack`` of :class:`Launch` (ints and flags i32, times ``kt.real``). An
+    argpack's scalars are read inside the kernel's parallel loop like positional scalar
+    arguments (Taichi 1.7.4: a struct argument goes through global temporaries, which LLVM
+    reloads after every store to an ndarray: docs/benchmarks.md, issue 15 wave 3)."""
     import taichi as ti
     kinds = {"int": ti.i32, "bool": ti.i32, "float": kt.real}
-    return ti.types.struct(**{f.name: kinds[f.type] for f in dataclasses.fields(Launch)})
+    return ti.types.argpack(**{f.name: kinds[f.type] for f in dataclasses.fields(Launch)})

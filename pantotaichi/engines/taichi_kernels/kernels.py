@@ -4,7 +4,7 @@
 ``evaluate``: contact forces, pantograph accelerations and beam loads at given states (the
 parity test with the numpy right-hand side). Both for a lane width W (``lanes.py``): one
 thread per lane group of W instances; W = 1 is one thread per instance. Their arrays are
-one argpack each (the bundle declared in ``arrays.py``), the launch scalars one struct.
+one argpack each (the bundle declared in ``arrays.py``), the launch scalars one more argpack.
 """
 
 from dataclasses import dataclass
@@ -55,7 +55,7 @@ def make_run_group(c: dict, kt, ops, pieces, loads):
     W, keep_state, any_lane = kt.W, ops.keep_state, ops.any_lane
 
     @ti.func
-    def run_group(a: ti.template(), launch, g, live):
+    def run_group(a: ti.template(), launch: ti.template(), g, live):
         q, v, grp, alive = load_q(a.qp, g), load_q(a.vp, g), a.group[g], live
         dt = launch.dt
         for kk in range(launch.n_steps):
@@ -85,7 +85,7 @@ class KernelSet:
     """The compiled kernels of one constant set and lane width, with their parameter types.
 
     ``advance(a, launch)``: ``a`` an ``advance_arrays`` argpack (:func:`.arrays.allocate`),
-    ``launch`` a ``launch`` struct (:class:`.arrays.Launch`); ``evaluate(t, e)``: ``e`` an
+    ``launch`` a ``launch`` argpack (:class:`.arrays.Launch`); ``evaluate(t, e)``: ``e`` an
     ``evaluate_arrays`` argpack, t [s]. ``real``: ti.f64 | ti.f32; ``lanes``: W;
     ``n_channels``: output row width."""
 

@@ -111,7 +111,7 @@ def make_record(c: dict, kt, contact):
                     a.out[slot, row, row_of.pitch] = 0.0
 
     @ti.func
-    def record_snapshot(a: ti.template(), launch, g, writes, sample):
+    def record_snapshot(a: ti.template(), launch: ti.template(), g, writes, sample):
         if launch.snapshot == 1 and sample % launch.snap_every == 0:
             for node in range(a.snap.shape[2]):
                 y = a.qc[g, 2 * node]
