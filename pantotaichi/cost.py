@@ -70,7 +70,7 @@ def dof_scale(setup, spans: int | None = None) -> float:
     when it is on, at ``setup.elements_per_span``."""
     config = setup.config
     spans = REFERENCE_SPANS if spans is None else int(spans)
-    if getattr(config, "window", False):
+    if config.window:
         spans = min(spans, config.window_behind + config.window_ahead + WINDOW_CONTACT_SPANS)
     return (spans * setup.elements_per_span + 1) / (REFERENCE_SPANS * 4 + 1)
 

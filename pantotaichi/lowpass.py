@@ -114,14 +114,13 @@ def filtfilt(x: np.ndarray, fs: float, cutoff: float, order: int = 4) -> np.ndar
     [Hz], ``cutoff`` [Hz]: scipy's ``sosfiltfilt(butter(order, cutoff, fs=fs, output="sos"), x,
     axis=0)``. Raises ValueError for a series of ≤ 3 (order + 1) samples (too short for the
     padding) or a cutoff outside (0, fs/2)."""
-    sections = butter_sections(order, cutoff, fs)
+    ss, blocks, zi = _design(order, float(cutoff), float(fs))   # checks the order and cutoff
     x = np.asarray(x, float)
-    pad = 3 * (2 * len(sections) + 1)
+    pad = 3 * (order + 1)                     # 3 (2 n_sections + 1), as scipy pads
     if x.shape[0] <= pad:
         raise ValueError(f"the series has {x.shape[0]} samples; the filter's padding needs more than {pad}")
     if x.ndim == 2:
         return np.stack([filtfilt(x[:, j], fs, cutoff, order) for j in range(x.shape[1])], axis=1)
-    ss, blocks, zi = _design(order, float(cutoff), float(fs))
     ext = np.concatenate((2 * x[0] - x[pad:0:-1], x, 2 * x[-1] - x[-2:-(pad + 2):-1]))
     y = _filter(ss, blocks, ext, zi * ext[0])
     y = _filter(ss, blocks, y[::-1], zi * y[-1])[::-1]

@@ -23,12 +23,7 @@ def check_writable(path) -> Path:
         raise OSError(f"cannot write {path}: directory {parent} does not exist")
     if path.exists() and not os.access(path, os.W_OK):
         raise OSError(f"cannot write {path}: permission denied")
-    try:
-        fd, probe = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".probe", dir=parent)
-    except OSError as exc:
-        raise OSError(f"cannot write {path}: {exc.strerror or exc}") from None
-    os.close(fd)
-    os.unlink(probe)
+    _probe(str(path), path, parent)
     return path
 
 
@@ -93,7 +88,7 @@ def _check_folder(out: Output, path: Path) -> list:
     if not path.exists():
         _check_parent(out.option, path)
     else:
-        _probe(out.option, path, path)
+        _probe(f"{out.option} {path}", path, path)
     for name in out.files:
         if (path / name).is_dir():
             raise OSError(f"{out.option} {path}: {name} is a directory where a file is written")
@@ -107,14 +102,15 @@ def _check_parent(option: str, path: Path) -> None:
         if first is not None and not first.is_dir():
             raise OSError(f"{option} {path}: {first} is a file, not a directory")
         raise OSError(f"{option} {path}: directory {parent} does not exist")
-    _probe(option, path, parent)
+    _probe(f"{option} {path}", path, parent)
 
 
-def _probe(option: str, path: Path, folder: Path) -> None:
-    """Create and remove a temporary file in ``folder``: the one proof that it is writable."""
+def _probe(label: str, path: Path, folder: Path) -> None:
+    """Create and remove a temporary file in ``folder``: the one proof that it is writable
+    (``label`` names the output in the error: the path, or the option and the path)."""
     try:
         fd, probe = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".probe", dir=folder)
     except OSError as exc:
-        raise OSError(f"cannot write {option} {path}: {exc.strerror or exc}") from None
+        raise OSError(f"cannot write {label}: {exc.strerror or exc}") from None
     os.close(fd)
     os.unlink(probe)
