@@ -18,9 +18,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from scipy.linalg import cho_solve_banded, cholesky_banded
-
-from ..model import beam, dynamics
+from ..model import banded, beam, dynamics
 from ..model.state import Contacts, State
 from ..config import EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
@@ -33,14 +31,14 @@ class BeamSolver:
     def __init__(self, model, dt):
         line = model.line
         self.m_band = line.mass_band
-        self.m_chol = cholesky_banded(line.mass_band, lower=True)
+        self.m_chol = banded.cholesky(line.mass_band)
         self.groups = []
         for f in np.unique(model.support_factor):
             idx = np.nonzero(model.support_factor == f)[0]
             k = line.stiffness_band(f)
             c = line.damping_band(f)
             s = line.mass_band + dt / 2 * c + dt**2 / 4 * k
-            self.groups.append((idx, k, c, cholesky_banded(s, lower=True)))
+            self.groups.append((idx, k, c, banded.cholesky(s)))
 
     def stage_velocity(self, qc, vc, qc0, load, dt):
         out = np.empty_like(vc)
@@ -48,11 +46,11 @@ class BeamSolver:
             v, q = vc[idx], qc[idx] - qc0[idx]
             rhs = (beam.band_matvec(self.m_band, v) - dt / 2 * beam.band_matvec(c, v)
                    - dt * beam.band_matvec(k, q) - dt**2 / 4 * beam.band_matvec(k, v) + dt * load[idx])
-            out[idx] = cho_solve_banded((s_chol, True), rhs.T).T
+            out[idx] = banded.solve_each(s_chol, rhs.T).T
         return out
 
     def mass_solve(self, load):
-        return cho_solve_banded((self.m_chol, True), load.T).T
+        return banded.solve_each(self.m_chol, load.T).T
 
 
 def imex_step(model, solver, state: State, t: float, dt: float) -> tuple[State, Contacts]:

@@ -18,24 +18,20 @@ decides whether a run starts; no number of a result comes from either cache.
 """
 from __future__ import annotations
 
-import contextlib
 import functools
 import hashlib
-import os
 from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
 
+from ..diskcache import CACHE_DIR_ENV, DiskStore, cache_folder  # noqa: F401 (CACHE_DIR_ENV, cache_folder: this module's API)
 from ..model.state import State
 from ..params import KMH
 from ..params.files import params_hash
 from .numpy_engine import BeamSolver, imex_step
 
 
-CACHE_DIR_ENV = "PANTOTAICHI_CACHE_DIR"
-"""Environment variable: the folder of pantotaichi's on-disk caches (default
-``$XDG_CACHE_HOME/pantotaichi``, else ``~/.cache/pantotaichi``); ``off`` keeps them in memory."""
 DISK_CACHE_SIZE = 4096
 """Files the stability store keeps (~40 bytes each); the oldest go first beyond it."""
 
@@ -53,68 +49,22 @@ def _code_digest() -> str:
     return h.hexdigest()[:16]
 
 
-def cache_folder() -> Path | None:
-    """The folder of the on-disk caches (:data:`CACHE_DIR_ENV`), None when they are off."""
-    value = os.environ.get(CACHE_DIR_ENV, "").strip()
-    if value.lower() == "off":
-        return None
-    if value:
-        return Path(value)
-    base = os.environ.get("XDG_CACHE_HOME", "").strip()
-    return (Path(base) if base else Path.home() / ".cache") / "pantotaichi"
-
-
-class _DiskStore:
-    """Floats by key, one small file each (``float.hex``, exact), in
-    ``cache_folder()/stability-<code digest>/``; at most ``maxsize`` files (the oldest removed
-    first). Writes are atomic (a temporary file moved into place), so concurrent processes (a
-    Dask worker per core, parallel sweeps) share it safely; any OS error leaves the value
-    uncached (a read-only home still runs). Reading a value touches its file, so the
-    least recently used go first."""
+class _DiskStore(DiskStore):
+    """Floats by key (``float.hex``, exact) in ``cache_folder()/stability-<code digest>/``
+    (:class:`~pantotaichi.diskcache.DiskStore`: bounded, atomic, safe to share)."""
 
     def __init__(self, maxsize: int):
-        self.maxsize = int(maxsize)
-
-    def _path(self, key) -> Path | None:
-        folder = cache_folder()
-        if folder is None:
-            return None
-        name = hashlib.sha256(repr(key).encode()).hexdigest()[:32]
-        return folder / f"stability-{_code_digest()}" / name
+        super().__init__(lambda: f"stability-{_code_digest()}", maxsize)
 
     def get(self, key) -> float | None:
-        path = self._path(key)
-        if path is None:
-            return None
+        data = self.get_bytes(key)
         try:
-            value = float.fromhex(path.read_text().strip())
-        except (OSError, ValueError):
+            return None if data is None else float.fromhex(data.decode().strip())
+        except (UnicodeDecodeError, ValueError):
             return None
-        with contextlib.suppress(OSError):
-            os.utime(path)        # used now: the pruning removes the least recently used
-        return value
 
     def put(self, key, value: float) -> None:
-        path = self._path(key)
-        if path is None:
-            return
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_name(f".{path.name}.{os.getpid()}")
-            tmp.write_text(float(value).hex() + "\n")
-            os.replace(tmp, path)
-            self._prune(path.parent)
-        except OSError:
-            pass
-
-    def _prune(self, folder: Path) -> None:
-        entries = [e for e in os.scandir(folder) if e.is_file() and not e.name.startswith(".")]
-        if len(entries) <= self.maxsize:
-            return
-        entries.sort(key=lambda e: e.stat().st_mtime)
-        for e in entries[: len(entries) - self.maxsize]:
-            with contextlib.suppress(OSError):
-                os.remove(e.path)
+        self.put_bytes(key, (float(value).hex() + "\n").encode())
 
 
 class _BoundedCache:

@@ -11,8 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cho_solve_banded, cholesky_banded
-
+from . import banded
 from .pantograph import StaticProblem
 
 
@@ -28,9 +27,9 @@ def _line_response(mesh, factor, points, qc0):
         if key not in cache:
             f = float(factor[i])
             if f not in chol:
-                chol[f] = cholesky_banded(mesh.stiffness_band(f), lower=True)
+                chol[f] = banded.cholesky(mesh.stiffness_band(f))
             pv = mesh.point_vectors(points[i])
-            sol = cho_solve_banded((chol[f], True), pv.T)
+            sol = banded.solve(chol[f], pv.T)
             cache[key] = (pv, sol, pv @ sol)
         pv, sols[i], comp[i] = cache[key]
         yc0[i] = mesh.params.wire_height + pv @ qc0[i]
@@ -55,9 +54,9 @@ def mean_working_height(mesh, factor, qc0, force, start: float, stretch) -> np.n
         key = (f, n_pts)
         if key not in cache:
             if f not in chol:
-                chol[f] = cholesky_banded(mesh.stiffness_band(f), lower=True)
+                chol[f] = banded.cholesky(mesh.stiffness_band(f))
             pv = mesh.point_vectors(start + WORKING_SPACING * np.arange(n_pts))
-            sol = cho_solve_banded((chol[f], True), pv.T)
+            sol = banded.solve(chol[f], pv.T)
             cache[key] = (pv, np.einsum("ij,ji->i", pv, sol))
         pv, g = cache[key]
         out[i] = np.mean(mesh.params.wire_height + pv @ qc0[i] + g * force[i])

@@ -8,9 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.linalg import cho_solve_banded, cholesky_banded
 
-from . import beam
+from . import banded, beam
 from ..params import G, LineParams
 
 
@@ -114,13 +113,13 @@ class LineMesh:
         k = self.stiffness_band(support_factor)
         rhs = self.gravity_load.copy()
         rhs[self.support_dof] += support_factor * self._support_k() * np.asarray(support_heights)
-        return cho_solve_banded((cholesky_banded(k, lower=True), True), rhs)
+        return banded.solve(banded.cholesky(k), rhs)
 
     def compliance_at(self, support_factor: float, x: np.ndarray) -> np.ndarray:
         """Static compliance G_ij = N_i K_c^-1 N_j^T between points ``x`` [m/N]."""
-        k = cholesky_banded(self.stiffness_band(support_factor), lower=True)
+        k = banded.cholesky(self.stiffness_band(support_factor))
         nv = self.point_vectors(x)
-        sol = cho_solve_banded((k, True), nv.T)
+        sol = banded.solve(k, nv.T)
         return nv @ sol
 
     def point_vectors(self, x) -> np.ndarray:

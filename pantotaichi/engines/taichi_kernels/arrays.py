@@ -27,8 +27,9 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.linalg import cholesky_banded
 
+from ...model import banded
+from .. import hostcopy
 from .layout import LaneSlots, OutputRow, design_matrix, element_cells, run_vector
 
 LANES, REAL, INT = "lanes", "real", "int"
@@ -52,9 +53,9 @@ def beam_factors(model, dt: float) -> dict:
     line = model.line
     factors, _group = support_groups(model)
     kband = np.stack([line.stiffness_band(f) for f in factors])
-    sfac = np.stack([cholesky_banded(line.mass_band + dt / 2 * line.damping_band(f)
-                                     + dt**2 / 4 * line.stiffness_band(f), lower=True) for f in factors])
-    mfac = cholesky_banded(line.mass_band, lower=True)[None]
+    sfac = np.stack([banded.cholesky(line.mass_band + dt / 2 * line.damping_band(f) + dt**2 / 4 * line.stiffness_band(f))
+                     for f in factors])
+    mfac = banded.cholesky(line.mass_band)[None]
     sfac[:, 0], mfac[:, 0] = 1.0 / sfac[:, 0], 1.0 / mfac[:, 0]
     return {"kband": kband, "sfac": sfac, "mband": line.mass_band[None], "mfac": mfac}
 
@@ -176,7 +177,7 @@ def allocate(kernel: str, sources: ArraySources, real) -> dict:
             nd = ti.Vector.ndarray(data.shape[2], real, shape=data.shape[:2])
         else:
             nd = ti.ndarray(dtype=real if a.kind == REAL else ti.i32, shape=data.shape)
-        nd.from_numpy(data.astype(np.int32 if a.kind == INT else np_real))
+        hostcopy.write(nd, data.astype(np.int32 if a.kind == INT else np_real))
         out[a.name] = nd
     return out
 
