@@ -105,3 +105,48 @@ def main(argv=None) -> None:
             sys.exit(2)
         raise
     sys.exit(code if isinstance(code, int) else 0)
+
+
+def console() -> None:
+    """The installed ``pantotaichi`` script: :func:`main`, then a prompt exit.
+
+    Once a command has returned, its outputs are closed (every file is written atomically),
+    and the interpreter's own teardown — clearing every module and collecting what Taichi's
+    frontend built, 0.1–0.2 s of a warm ``run`` (docs/benchmarks.md "Startup") — does nothing
+    the command needs. So the streams are flushed, the ``atexit`` handlers run (Rerun's flush
+    among them), Taichi's program is finalised (it writes its offline cache then), and the
+    process ends with the command's exit code. With another non-daemon thread still running
+    the normal exit is kept (it waits for the thread)."""
+    import sys
+    try:
+        main()
+        code = 0
+    except SystemExit as exc:
+        code = exc.code
+    if code is None:
+        code = 0
+    elif not isinstance(code, int):
+        sys.stderr.write(f"{code}\n")
+        code = 1
+    import threading
+    if any(t.is_alive() and not t.daemon and t is not threading.main_thread() for t in threading.enumerate()):
+        sys.exit(code)
+    _finish(code)
+
+
+def _finish(code: int) -> None:
+    """Flush, run the exit handlers, finalise Taichi if it ran, end the process with ``code``."""
+    import atexit
+    import sys
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    atexit._run_exitfuncs()        # what the interpreter's exit would run first
+    if "taichi" in sys.modules:
+        from taichi.lang import impl
+        if impl.get_runtime().prog is not None:
+            import taichi as ti
+            ti.reset()             # writes the offline cache of the kernels compiled in this process
+    os._exit(code)
