@@ -15,7 +15,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from pantotaichi.config import BACKENDS, PRECISIONS, SWEEP_CHUNK_SIZE
+from pantotaichi.config import BACKENDS, PRECISIONS, SWEEP_CHUNK_SIZE, WINDOW_AHEAD, WINDOW_BEHIND
 
 from .common import PARAMS, YES, check_options, err_console, guarded, interrupt_exit_code, param_inputs
 
@@ -156,6 +156,14 @@ def sweep(
     start: Optional[str] = typer.Option(None, help="static | raise \\[default: static]"),
     variant: Optional[str] = typer.Option(None, help="multibody | lumped \\[default: multibody]"),
     chunk_size: Optional[int] = typer.Option(None, help=f"instances per chunk (bounds memory) \\[default: {SWEEP_CHUNK_SIZE}]"),
+    window: Optional[bool] = typer.Option(None, "--window/--no-window",
+                                          help="integrate a sliding window of spans around the pantograph, not the "
+                                               "whole line (ensemble engines; docs/scheme.md \"Sliding window\") "
+                                               "\\[default: no]"),
+    window_behind: Optional[int] = typer.Option(None, help=f"sliding window: whole spans behind the rear contact "
+                                                           f"\\[default: {WINDOW_BEHIND}]"),
+    window_ahead: Optional[int] = typer.Option(None, help=f"sliding window: whole spans beyond the front contact "
+                                                          f"\\[default: {WINDOW_AHEAD}]"),
     executor: Optional[str] = typer.Option(None, help="local | dask: run the chunks here or on a Dask cluster "
                                                       "\\[default: local]"),
     scheduler: Optional[str] = typer.Option(None, help="Dask scheduler address (tcp://HOST:8786); "
@@ -176,7 +184,8 @@ def sweep(
     settings = {"engine": engine, "backend": backend, "precision": precision, "dt": dt, "tolerance": tolerance,
                 "elements_per_span": elements_per_span, "t_end": t_end, "window_start": window_start,
                 "start": start, "variant": variant, "chunk_size": chunk_size, "executor": executor,
-                "scheduler": scheduler, "workers": workers}
+                "scheduler": scheduler, "workers": workers, "window": window, "window_behind": window_behind,
+                "window_ahead": window_ahead}
     check_options(ctx, skip=settings)     # the run settings: make_plan checks them with the file's
     _check_outputs(file, params_spec, csv, json_out, mcap)
     plan = make_plan(set_, file, settings, param, params_spec, max_cpu_s=None if yes else GUARD_CPU_S)

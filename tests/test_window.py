@@ -286,3 +286,52 @@ def test_the_raise_runs_on_one_window():
     segs = plan_segments(m, plan, WindowSize(4, 4, 1))
     assert plan.time(segs[0].step0 + segs[0].n_steps) > tl.t_run and len(segs) > 2
     assert segs[0].first == 5     # the rear strip at s0 − l0 = 79.85 m: span 9, 4 spans behind it
+
+
+def test_a_sweep_runs_the_window_over_stretches_of_a_survey(tmp_path):
+    """``sweep --window`` over ``start_position_m`` of the surveyed example: each stretch's
+    indices are bit for bit those of ``run --window`` at that start, the sweep records the
+    window's settings, and its MCAP archive (no beam snapshots in a window) replays."""
+    import json
+    from typer.testing import CliRunner
+    from pantotaichi_cli.main import app
+    base = ["--params", "examples/surveyed_line/line.toml", "--t-end", "3.5", "--window", "--window-behind", "6",
+            "--window-ahead", "12"]
+    res = CliRunner().invoke(app, ["sweep", "--set", "start_position_m=0,40", "--json", "--no-progress",
+                                   "--mcap", str(tmp_path / "s.mcap"), *base])
+    assert res.exit_code == 0, res.output
+    sweep = json.loads(res.stdout)
+    settings = sweep["sweep"]["settings"]
+    assert (settings["window"], settings["window_behind"], settings["window_ahead"]) == (True, 6, 12)
+    for pos, row in zip((0, 40), sweep["instances"]):
+        one = json.loads(CliRunner().invoke(app, ["run", "--start-position", str(pos), "--json", *base]).stdout)
+        indices = one["instances"][0]["indices"]
+        assert one["instances"][0]["meta"]["window"]["behind"] == 6
+        assert all(row[k] == indices[k] for k in indices if k in row) and "eta_sigma" in row
+    replay = CliRunner().invoke(app, ["replay", str(tmp_path / "s.mcap")])
+    assert replay.exit_code == 0, replay.output
+
+
+def test_a_sweep_file_turns_the_window_on(tmp_path):
+    """``[run] window = true`` in a sweep file is the same as ``--window``."""
+    import json
+    from typer.testing import CliRunner
+    from pantotaichi_cli.main import app
+    path = tmp_path / "w.toml"
+    path.write_text("[sweep]\nspeed = [120]\n[run]\nt_end = 3.4\nwindow = true\nwindow_behind = 2\nwindow_ahead = 3\n")
+    res = CliRunner().invoke(app, ["sweep", "--file", str(path), "--json", "--no-progress"])
+    assert res.exit_code == 0, res.output
+    settings = json.loads(res.stdout)["sweep"]["settings"]
+    assert (settings["window"], settings["window_behind"], settings["window_ahead"]) == (True, 2, 3)
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--window-ahead", "5"], "--window-ahead needs --window"),
+    (["--window", "--engine", "reference"], "--window needs an ensemble engine"),
+    (["--window", "--window-behind", "-1"], "window_behind"),
+])
+def test_sweep_window_options_that_would_be_ignored_are_refused(args, match):
+    from typer.testing import CliRunner
+    from pantotaichi_cli.main import app
+    res = CliRunner().invoke(app, ["sweep", "--t-end", "3.4", *args])
+    assert res.exit_code == 2 and match in res.output, res.output

@@ -30,7 +30,7 @@ MAX_WORKERS = 256
 """Most worker processes of a LocalCluster (a typo of 10⁶ would fork that many)."""
 SWEEP_ENGINE = EngineConfig(chunk_size=SWEEP_CHUNK_SIZE, snapshot_every=0, keep_histories=False)
 """A sweep's engine settings: indices only, no beam snapshots (memory per chunk)."""
-ENGINE_SETTINGS = ("dt", "tolerance", "precision", "backend", "chunk_size")
+ENGINE_SETTINGS = ("dt", "tolerance", "precision", "backend", "chunk_size", "window", "window_behind", "window_ahead")
 """The :class:`~pantotaichi.config.EngineConfig` fields a sweep's options and ``[run]`` table set."""
 
 
@@ -39,7 +39,8 @@ class RunSettings:
     """Solver and protocol settings of a sweep (CLI options or the TOML ``[run]`` table).
 
     The engine's settings are one :class:`~pantotaichi.config.EngineConfig` (``config``: dt or
-    ``"auto"``, its tolerance, precision, backend, chunk size), checked when it is made; the
+    ``"auto"``, its tolerance, precision, backend, chunk size, the sliding window and its
+    size), checked when it is made; the
     rest is the sweep's protocol, mesh and executor.
     """
 
@@ -75,12 +76,14 @@ class RunSettings:
         """Engine settings of a sweep: indices only, no beam snapshots (memory per chunk).
 
         ``archived``: histories and snapshots (every 10 output samples, the engine
-        default) are streamed to an MCAP archive, whose done mark checks the sample count
-        against the result's histories, so the chunk keeps them until it is marked done.
+        default; none with the sliding window, which keeps no beam snapshots) are streamed to
+        an MCAP archive, whose done mark checks the sample count against the result's
+        histories, so the chunk keeps them until it is marked done.
         """
         if not archived:
             return self.config
-        return replace(self.config, snapshot_every=EngineConfig().snapshot_every, keep_histories=True)
+        snapshots = 0 if self.config.window else EngineConfig().snapshot_every
+        return replace(self.config, snapshot_every=snapshots, keep_histories=True)
 
     def validate(self) -> None:
         """One-line ``ValueError`` for a bad setting (the engine settings were checked when made;
@@ -106,7 +109,8 @@ def check_setup_field(cls, name: str, value) -> None:
 _SETTING_TYPES = {"engine": "str", "backend": "str", "precision": "str", "dt": "float", "dt_auto": "bool",
                   "tolerance": "float", "t_end": "float", "window_start": "float | None", "start": "str",
                   "elements_per_span": "int", "variant": "str", "chunk_size": "int", "executor": "str",
-                  "scheduler": "str | None", "workers": "int"}
+                  "scheduler": "str | None", "workers": "int", "window": "bool", "window_behind": "int",
+                  "window_ahead": "int"}
 """Every run setting's name and type: :class:`RunSettings`' own fields and :data:`ENGINE_SETTINGS`
 (``dt_auto = true`` is the same as ``dt = "auto"``)."""
 
@@ -316,7 +320,8 @@ def _check_needs(run: RunSettings, from_file: dict, from_cli: dict, sweep_file) 
     given = {k: f"{k} ([run] of {Path(sweep_file).name})" for k in from_file}
     given.update({k: option_label(k) for k in from_cli})
     values = {f.name: getattr(run, f.name) for f in fields(run) if f.name != "config"}
-    values.update(dt=run.config.dt, tolerance=run.config.tolerance, backend=run.config.backend)
+    values.update(dt=run.config.dt, tolerance=run.config.tolerance, backend=run.config.backend,
+                  window=run.config.window)
     check_needs(given, values)
 
 
