@@ -335,3 +335,23 @@ def test_sweep_window_options_that_would_be_ignored_are_refused(args, match):
     from pantotaichi_cli.main import app
     res = CliRunner().invoke(app, ["sweep", "--t-end", "3.4", *args])
     assert res.exit_code == 2 and match in res.output, res.output
+
+
+@pytest.mark.parametrize("engine", ["taichi", "numpy"])
+def test_live_chunks_come_segment_by_segment(engine):
+    """One speed: ``on_chunk`` gets each segment's samples as it finishes, and the chunks put
+    together are the results' histories and times; two speeds: the whole run once."""
+    m = build_model([InstanceSpec(scenario="adverse"), InstanceSpec(friction_seed=5)], elements_per_span=1,
+                    timeline=SHORT)
+    chunks = []
+    res = simulate(m, engine, windowed(2, 3), on_chunk=chunks.append)
+    assert len(chunks) == res[0].meta["window"]["segments"] > 2
+    assert np.array_equal(np.concatenate([c["t"] for c in chunks]), res[0].t)
+    for key in ("strip_force", "pitch", "contact_position"):
+        joined = np.concatenate([c[key] for c in chunks], axis=1)
+        assert np.array_equal(joined, np.stack([getattr(r, key) for r in res]))
+    assert all("deflection" not in c and not c["diverged"].any() for c in chunks)
+    two = build_model([InstanceSpec(speed=100 * KMH), InstanceSpec()], elements_per_span=1, timeline=SHORT)
+    chunks = []
+    simulate(two, engine, windowed(2, 3), on_chunk=chunks.append)
+    assert len(chunks) == 1

@@ -10,9 +10,12 @@ time it has on the whole line), and its samples join the run's histories (contac
 moved back to the whole line's mesh coordinates). The cost per step is that of the window's
 dofs, whatever the line's length.
 
-What a windowed run does not give: beam snapshots (a result's ``deflection`` is empty, as with
-``snapshot_every = 0``) and live chunks as it goes (``on_chunk`` gets the whole run once, like
-the reference path). The reference path always runs the whole line.
+Live chunks: an ensemble of one speed hands ``on_chunk`` each segment's samples as it is done
+(the contacts' channels; ``chunk["t"]`` the samples' times), like the engines on the whole line;
+an ensemble of several speeds runs its groups one after another, so it hands over the whole
+run once at the end (like the reference path). What a windowed run does not give: beam
+snapshots (a result's ``deflection`` is empty, as with ``snapshot_every = 0``; no chunk has a
+``deflection``). The reference path always runs the whole line.
 """
 from __future__ import annotations
 
@@ -45,11 +48,12 @@ def simulate_windowed(model, engine: str, config, *, extended: bool = False, pro
     rec = {}
     diverged, failed = np.zeros(n, bool), np.zeros(n, np.int64)
     n_segments, dofs = 0, []
+    live = _LiveChunks(model, on_chunk) if on_chunk is not None and len(speeds) == 1 else None
     for gi in range(len(speeds)):
         idx = np.flatnonzero(group == gi)
         tick = None if progress is None else (lambda done, g=gi: progress(g * plan.n_steps + done,
                                                                            len(speeds) * plan.n_steps))
-        out = _run_group(model.subset(idx), runner, plan, size, config, tick)
+        out = _run_group(model.subset(idx), runner, plan, size, config, tick, live)
         for key, value in out["rec"].items():
             rec.setdefault(key, np.empty((n,) + value.shape[1:], value.dtype))[idx] = value
         diverged[idx], failed[idx] = out["diverged"], out["failed_step"]
@@ -62,17 +66,34 @@ def simulate_windowed(model, engine: str, config, *, extended: bool = False, pro
                         "max_dofs": int(max(dofs)), "line_dofs": int(model.line.n_dof)})
     results = build_results(model, plan, rec, None, 0, diverged, reasons, meta, extended=extended,
                             keep_histories=config.keep_histories)
-    if on_chunk is not None and config.keep_histories:
+    if on_chunk is not None and live is None and config.keep_histories:
         on_chunk(chunk_from_results(results))
     return results
 
 
-def _run_group(model, runner, plan, size: WindowSize, config, progress=None) -> dict:
+class _LiveChunks:
+    """``on_chunk`` fed block by block: each call gets the samples (N, n, …) of the channels
+    that follow the last ones sent, and the instances' divergence flags so far."""
+
+    def __init__(self, model, on_chunk):
+        self.t, self.sent, self.on_chunk = model.timeline.sample_times(), 0, on_chunk
+
+    def __call__(self, rows: dict, alive) -> None:
+        n = rows[CHANNELS[0]].shape[1]
+        chunk = {"t": self.t[self.sent:self.sent + n], **{k: rows[k] for k in CHANNELS},
+                 "diverged": ~np.asarray(alive, bool)}
+        self.sent += n
+        self.on_chunk(chunk)
+
+
+def _run_group(model, runner, plan, size: WindowSize, config, progress=None, live=None) -> dict:
     """One speed group (``model``: its instances) through its segments: the histories (N, n_t,
     …), ``diverged`` and ``failed_step`` (N,), the segment count and the dofs of each window;
-    ``progress(steps done)`` after each segment."""
+    ``progress(steps done)`` and ``live(rows, alive)`` (:class:`_LiveChunks`: the segment's
+    samples, the first sample with the first segment's) after each segment."""
     segments = plan_segments(model, plan, size)
-    rec = {k: [v] for k, v in _first_sample(model).items()}
+    first = _first_sample(model)
+    rec = {k: [v] for k, v in first.items()}
     n = model.n_instances
     alive, failed = np.ones(n, bool), np.zeros(n, np.int64)
     window = (0, model.line.n_supports - 1)
@@ -90,6 +111,9 @@ def _run_group(model, runner, plan, size: WindowSize, config, progress=None) -> 
         rows["contact_position"] = rows["contact_position"] + xa
         for key in CHANNELS:
             rec[key].append(rows[key])
+        if live is not None:
+            live({key: np.concatenate([first[key], rows[key]], axis=1) if k == 0 else rows[key] for key in CHANNELS},
+                 alive)
         if progress is not None:
             progress(seg.step0 + seg.n_steps)
     return {"rec": {k: np.concatenate(v, axis=1) for k, v in rec.items()}, "diverged": ~alive,
