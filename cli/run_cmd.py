@@ -147,7 +147,8 @@ def run(
     elements_per_span: int = typer.Option(4),
     snapshot_every: int = typer.Option(10, help="beam snapshot every n output samples (0: none)"),
     window: bool = typer.Option(False, help="integrate a sliding window of spans around the pantograph, not the "
-                                "whole line (ensemble engines; no beam snapshots; docs/scheme.md \"Sliding window\")"),
+                                "whole line (ensemble engines; beam snapshots NaN outside the window; docs/scheme.md "
+                                "\"Sliding window\")"),
     window_behind: int = typer.Option(WINDOW_BEHIND, help="sliding window: whole spans behind the rear contact"),
     window_ahead: int = typer.Option(WINDOW_AHEAD, help="sliding window: whole spans beyond the front contact"),
     viewer: Viewer = typer.Option(Viewer.none, case_sensitive=False, help="Rerun sink"),
@@ -180,7 +181,7 @@ def run(
     keys = _rerun_keys(mode, log_instances, len(specs))
     if deflection_every < 1:
         raise ValueError(f"--deflection-every must be ≥ 1, got {deflection_every}")
-    config = EngineConfig(dt=parse_dt(dt, "--dt"), tolerance=tolerance, snapshot_every=0 if window else snapshot_every,
+    config = EngineConfig(dt=parse_dt(dt, "--dt"), tolerance=tolerance, snapshot_every=snapshot_every,
                           backend=backend, precision=precision, window=window, window_behind=window_behind,
                           window_ahead=window_ahead)
     setup = EnsembleSetup(eff.params, variant.value, elements_per_span, timeline, engine.value, config)

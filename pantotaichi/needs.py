@@ -42,12 +42,11 @@ NEEDS = (
          lambda v: v.get("viewer") not in (None, "none") or v.get("rrd") is not None),
     Need("deflection_every", "--mcap and beam snapshots, --snapshot-every above 0 (it thins the archive's "
          "snapshots)",
-         lambda v: v.get("mcap") is not None and v.get("snapshot_every", 1) != 0 and not v.get("window")),
+         lambda v: v.get("mcap") is not None and v.get("snapshot_every", 1) != 0),
     Need("window", "an ensemble engine (--engine taichi or numpy): the reference path runs the whole line",
          _ensemble_engine),
     Need("window_behind", "--window (the sliding window's size)", lambda v: bool(v.get("window"))),
     Need("window_ahead", "--window (the sliding window's size)", lambda v: bool(v.get("window"))),
-    Need("snapshot_every", "no --window (a windowed run keeps no beam snapshots)", lambda v: not v.get("window")),
     Need("rows", "the table (not --json, which prints every row as JSON)", lambda v: not v.get("json_stdout")),
     Need("seeds", "a targets case that lists no seeds of its own (every case of this file does)",
          lambda v: v.get("cases_without_seeds", 1) > 0),

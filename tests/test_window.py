@@ -222,8 +222,8 @@ def test_a_stretch_of_a_survey_runs_in_a_window(tmp_path):
 
 
 def test_run_takes_the_window_from_the_command_line():
-    """``pantotaichi run --window`` runs the window (its size in the JSON meta; no beam
-    snapshots), and a window as long as the line gives the whole line's indices."""
+    """``pantotaichi run --window`` runs the window (its size in the JSON meta), and a window as
+    long as the line gives the whole line's indices."""
     import json
     from typer.testing import CliRunner
     from pantotaichi_cli.main import app
@@ -240,7 +240,6 @@ def test_run_takes_the_window_from_the_command_line():
 @pytest.mark.parametrize("args, match", [
     (["--window-ahead", "5"], "--window-ahead needs --window"),
     (["--window", "--engine", "reference"], "--window needs an ensemble engine"),
-    (["--window", "--snapshot-every", "5"], "--snapshot-every needs no --window"),
 ])
 def test_window_options_that_would_be_ignored_are_refused(args, match):
     from typer.testing import CliRunner
@@ -355,3 +354,46 @@ def test_live_chunks_come_segment_by_segment(engine):
     chunks = []
     simulate(two, engine, windowed(2, 3), on_chunk=chunks.append)
     assert len(chunks) == 1
+
+
+@pytest.mark.parametrize("engine", ["taichi", "numpy"])
+def test_snapshots_hold_the_windows_nodes(engine):
+    """Beam snapshots of a windowed run: the whole line's nodes at the whole run's snapshot
+    times, finite exactly on the nodes of the window of their time (NaN elsewhere), and from a
+    window as long as the line bit for bit the whole run's."""
+    m = build_model([InstanceSpec(scenario="adverse")], long_lead(6), elements_per_span=1, timeline=SHORT)
+    cfg = replace(CFG, snapshot_every=7)
+    whole = simulate(m, engine, cfg)[0]
+    long = simulate(m, engine, windowed(99, 99, config=cfg))[0]
+    assert long.meta["window"]["segments"] == 1
+    assert np.array_equal(long.deflection, whole.deflection) and np.array_equal(long.deflection_t, whole.deflection_t)
+    w = simulate(m, engine, windowed(2, 3, config=cfg))[0]
+    assert w.deflection.shape == whole.deflection.shape and np.array_equal(w.deflection_t, whole.deflection_t)
+    held = np.isfinite(w.deflection)
+    assert held[0].all()                                  # the start: the whole line at rest
+    later = held[1:]
+    assert later.any(axis=1).all() and not later[-1].all()     # the rear cut has dropped nodes
+    for row in later:                                     # one contiguous run of nodes: a window
+        idx = np.flatnonzero(row)
+        assert np.array_equal(idx, np.arange(idx[0], idx[-1] + 1))
+    # each window node is the whole line's node: measured 9 µm apart here (the cuts' reflections
+    # on a 2 + 3 window; the wire moves 29 µm about its sag), while one node off would be
+    # 3.4 mm off (the static sag between neighbouring supports) in every snapshot
+    near = np.abs(w.deflection[held] - whole.deflection[held])
+    assert np.max(near) < 1e-4
+
+
+def test_a_windowed_run_archives_and_streams_its_snapshots(tmp_path):
+    """``run --window --mcap --rrd``: the archive replays with the window's snapshots, and
+    the .rrd is written (its strips drop the nodes off the window)."""
+    from typer.testing import CliRunner
+    from pantotaichi_cli.main import app
+    args = ["run", "--t-end", "3.4", "--elements-per-span", "2", "--window", "--window-behind", "2",
+            "--window-ahead", "3", "--mcap", str(tmp_path / "w.mcap"), "--rrd", str(tmp_path / "w.rrd")]
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "w.rrd").stat().st_size > 0
+    from pantotaichi.io.replay import read_archive
+    meta, results = read_archive(tmp_path / "w.mcap", strict=True)
+    r = results[0]
+    assert r.deflection.shape[0] == len(r.deflection_t) > 1 and np.isnan(r.deflection[-1]).any()

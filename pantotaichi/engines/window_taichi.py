@@ -71,24 +71,33 @@ class TaichiRunner:
 
     def run(self, model, state, seg: Segment, alive, failed):
         """``seg.n_steps`` steps from global step ``seg.step0`` on ``model`` (the window) from
-        ``state``: the segment's samples (N, n, …), the end state, alive and failed_step (N,)."""
+        ``state``: the segment's samples (N, n, …), the end state, alive and failed_step (N,),
+        and its beam snapshots on the window's nodes (N, m, n_nodes of the window; None
+        without ``config.snapshot_every``), taken at the samples whose index is a multiple of
+        ``snapshot_every`` as on the whole line."""
         import taichi as ti
         plan = self.plan
         backend, consts, kern = self._kernels(model)
         slots = _slots(model, self.lanes)
-        per_launch = max(plan.rec_every, (max(self.config.steps_per_launch, 1) // plan.rec_every) * plan.rec_every)
-        sources = ArraySources(model, tuple(state), slots, plan.dt, per_launch // plan.rec_every, 1)
+        snap_every = max(int(self.config.snapshot_every), 0)
+        unit = plan.rec_every * max(snap_every, 1)
+        per_launch = max(unit, (max(self.config.steps_per_launch, 1) // unit) * unit)
+        n_rec = per_launch // plan.rec_every
+        sources = ArraySources(model, tuple(state), slots, plan.dt, n_rec, n_rec // snap_every + 1 if snap_every else 1)
         given = {"alive": alive[slots.slots].astype(np.int32), "failed_step": failed[slots.slots].astype(np.int32)}
         pack = kern.advance_arrays(**self._arrays(sources, kern.real, given))
         base = Launch(n_steps=0, step0=0, t_start=plan.t_start, dt=plan.dt, stride=_stride(backend, slots.n_groups),
-                      record=True, rec_every=plan.rec_every)
+                      record=True, rec_every=plan.rec_every, snapshot=snap_every > 0, snap_every=max(snap_every, 1))
         struct = kern.launch(**base.values())
         row = OutputRow(model.n_contacts)
         rec = {k: [] for k in CHANNELS}
+        snaps = []
         done, end = seg.step0, seg.step0 + seg.n_steps
         while done < end:
             steps = min(per_launch, end - done)
             struct.n_steps, struct.step0, struct.sample0 = steps, done, done // plan.rec_every + 1
+            if snap_every:
+                struct.snap0 = (done // plan.rec_every) // snap_every + 1
             t0 = time.perf_counter()
             with compile_options(self.tier):     # the first launch compiles (or loads) with the tier's option
                 kern.advance(pack, struct)
@@ -98,12 +107,16 @@ class TaichiRunner:
                 lanecache.mark_compiled(_tier_key(consts, self.tier, backend))
             n_rows = (done + steps) // plan.rec_every - done // plan.rec_every
             row.append_rows(hostcopy.read(pack["out"], np.s_[slots.first, :n_rows]), rec)
+            if snap_every:
+                m = ((done + steps) // plan.rec_every) // snap_every - (done // plan.rec_every) // snap_every
+                snaps.append(hostcopy.read(pack["snap"], np.s_[slots.first, :m]))
             done += steps
         new = tuple(slots.from_lanes(hostcopy.read(pack[name])) for name in ("qp", "vp", "qc", "vc"))
         first = slots.first
         alive_slots, failed_slots = hostcopy.read(pack["alive"]), hostcopy.read(pack["failed_step"])
         alive, failed = alive_slots[first] == 1, failed_slots[first].astype(np.int64)
-        return {k: np.stack(v, axis=1) for k, v in rec.items()}, new, alive, failed
+        snap_rows = np.concatenate(snaps, axis=1) if snap_every else None
+        return {k: np.stack(v, axis=1) for k, v in rec.items()}, new, alive, failed, snap_rows
 
 
 _KERNEL_WRITES = ("qp", "vp", "qc", "vc", "w", "x", "alive", "failed_step")

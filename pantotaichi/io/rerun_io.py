@@ -171,6 +171,8 @@ class RerunLogger:
         for key in self.keys:
             y = -np.asarray(chunk["deflection"][key], np.float64) * MM            # (m, n_nodes)
             strips = np.stack([np.broadcast_to(self.node_x, y.shape), y], axis=2)  # (m, n_nodes, 2)
+            if not np.isfinite(y).all():      # a sliding window's snapshot: NaN off the window
+                strips = [s[np.isfinite(s[:, 1])] for s in strips]
             self.rec.send_columns(entity(key, "line/deflection"), indexes=[time],
                                   columns=rr.LineStrips2D.columns(strips=strips))
             # strip markers sit on the wire at the contact positions s_i of the snapshot time

@@ -76,14 +76,12 @@ class RunSettings:
         """Engine settings of a sweep: indices only, no beam snapshots (memory per chunk).
 
         ``archived``: histories and snapshots (every 10 output samples, the engine
-        default; none with the sliding window, which keeps no beam snapshots) are streamed to
-        an MCAP archive, whose done mark checks the sample count against the result's
-        histories, so the chunk keeps them until it is marked done.
+        default) are streamed to an MCAP archive, whose done mark checks the sample count
+        against the result's histories, so the chunk keeps them until it is marked done.
         """
         if not archived:
             return self.config
-        snapshots = 0 if self.config.window else EngineConfig().snapshot_every
-        return replace(self.config, snapshot_every=snapshots, keep_histories=True)
+        return replace(self.config, snapshot_every=EngineConfig().snapshot_every, keep_histories=True)
 
     def validate(self) -> None:
         """One-line ``ValueError`` for a bad setting (the engine settings were checked when made;
