@@ -13,6 +13,12 @@ marker: a kernel error still names the place, and the text only enters error mes
 (the IR and so the cache key and the compiled code do not contain it: a warm cache still
 hits, every result is bitwise the same). Set ``PANTOTAICHI_TAICHI_POSITIONS=full`` to keep
 Taichi's own positions (a kernel developer reading a compile error).
+
+It also remembers each function's source lines (:func:`_by_code`): Taichi reads a ``ti.func``'s
+source anew at every call site it inlines (``inspect.getsourcelines``, which scans every loaded
+module to find the file and tokenizes the file to find the block), ~130 times for ``advance``;
+the source of one code object does not change within a process, so it is read once (the same
+lines, so the same AST and IR).
 """
 from __future__ import annotations
 
@@ -32,6 +38,31 @@ def _short_pos_info(self, node) -> str:
     return f'File "{self.file}", line {node.lineno + self.lineno_offset}, in {self.func.func.__name__}:\n{line}\n'
 
 
+SOURCE_CACHE_SIZE = 1024
+"""Functions whose source lines are remembered (one entry per code object)."""
+
+
+def _by_code(read):
+    """``read(func)`` (Taichi's ``getsourcefile`` / ``getsourcelines``) remembered per code
+    object, at most :data:`SOURCE_CACHE_SIZE` of them (then forgotten all at once); lists
+    are handed out as copies."""
+    memo = {}      # id(code) → (code, value): the code object by identity (equal code objects
+                   # of two files would compare equal), kept alive so its id stays its own
+
+    def cached(obj):
+        code = getattr(obj, "__code__", None)
+        if code is None:
+            return read(obj)
+        hit = memo.get(id(code))
+        if hit is None or hit[0] is not code:
+            if len(memo) >= SOURCE_CACHE_SIZE:
+                memo.clear()
+            hit = memo[id(code)] = (code, read(obj))
+        value = hit[1]
+        return (list(value[0]), value[1]) if isinstance(value, tuple) else value
+    return cached
+
+
 def install() -> bool:
     """Use the short positions in this process (once; before the first kernel is built).
     Returns whether they are in use (False for another Taichi version or with
@@ -47,5 +78,8 @@ def install() -> bool:
     if tuple(ti.__version__[:2]) not in PATCHED_VERSIONS or not hasattr(context, "get_pos_info"):
         return False
     context.get_pos_info = _short_pos_info
+    from taichi.lang import kernel_impl
+    kernel_impl.getsourcefile = _by_code(kernel_impl.getsourcefile)
+    kernel_impl.getsourcelines = _by_code(kernel_impl.getsourcelines)
     _installed = True
     return True
