@@ -89,3 +89,15 @@ def test_a_warm_build_does_not_import_scipy_linalg(store):
     first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
     second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
     assert first.stdout.strip() == "True" and second.stdout.strip() == "False"
+
+
+def test_a_damaged_store_file_is_computed_again(store, line):
+    """A truncated or foreign file in the store is not read as a result: the factor is computed
+    again (and stored anew)."""
+    k = line.stiffness_band(1.0)
+    banded.cholesky(k)
+    (path,) = store.glob("banded-*/*")
+    for damage in (path.read_bytes()[:40], b"not an array"):
+        path.write_bytes(damage)
+        banded.clear_memory()
+        assert banded.cholesky(k).tobytes() == cholesky_banded(k, lower=True).tobytes()

@@ -59,3 +59,12 @@ def test_no_taichi_copy_kernel_runs_on_the_cpu(monkeypatch):
     monkeypatch.setattr(type(a), "to_numpy", lambda *args: pytest.fail("Taichi copy kernel"))
     hostcopy.write(a, np.ones(3))
     assert hostcopy.read(a).tolist() == [1.0, 1.0, 1.0]
+
+
+def test_off_the_host_it_falls_back_to_taichis_copies(monkeypatch):
+    """Where the memory is not the host's (a GPU), write and read are Taichi's own copies."""
+    monkeypatch.setattr(hostcopy, "_host_view", lambda nd: None)
+    a = ti.ndarray(ti.f64, shape=(2, 3))
+    data = np.arange(6.0).reshape(2, 3)
+    hostcopy.write(a, data)
+    assert np.array_equal(hostcopy.read(a), data) and np.array_equal(hostcopy.read(a, np.s_[1]), data[1])
