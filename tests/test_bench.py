@@ -30,6 +30,7 @@ def test_records_keep_their_keys_and_gain_the_new_ones():
     r = recs[0]
     assert OLD_KEYS | LAYOUT_KEYS <= set(r)
     assert r["lanes"] == 2 and r["layout"] in ("scalar", "lanes")
+    assert (r["auto_lanes"] > 1) == (r["layout"] == "lanes")      # the label follows auto's choice
     assert r["instance_seconds_per_second"] == r[f"{r['layout']}_instance_seconds_per_second"]
     assert r["speedup_vs_scalar"] == pytest.approx(r["lanes_instance_seconds_per_second"]
                                                    / r["scalar_instance_seconds_per_second"], rel=1e-12)

@@ -111,7 +111,8 @@ def run_benchmark(sizes=DEFAULT_SIZES, *, dt: float = 1e-4, duration: float = 0.
         log(f"N = {n}: taichi, scalar and {lanes}-lane layouts" + (f" × {repeat}" if repeat > 1 else ""))
         m = _model(n, duration, params=params)
         taichi = layout_rates(m, cfg, repeat)
-        chosen = "lanes" if layout_lanes(cfg, n, init_backend(backend, precision)) > 1 else "scalar"
+        auto_w = layout_lanes(cfg, n, init_backend(backend, precision))
+        chosen = "lanes" if auto_w > 1 else "scalar"      # the rate reported: the layout auto takes
         rate = taichi[f"{chosen}_instance_seconds_per_second"]
         np_rate = float("nan")
         if n <= numpy_max_n:
@@ -121,6 +122,7 @@ def run_benchmark(sizes=DEFAULT_SIZES, *, dt: float = 1e-4, duration: float = 0.
         rec = {"n_instances": n, "instance_seconds_per_second": rate, "numpy_instance_seconds_per_second": np_rate,
                **ref, "speedup_vs_reference": rate / ref["reference_instance_seconds_per_second"],
                "speedup_vs_numpy": rate / np_rate, "compile_s": taichi[f"{chosen}_compile_s"], "layout": chosen,
+               "auto_lanes": auto_w,     # auto's lane width (its cold tier may be narrower than the lanes timed)
                "cpu_instance_seconds_per_second": taichi[f"{chosen}_cpu_instance_seconds_per_second"], **taichi,
                "precision": precision, "dt": dt, "n_dof": m.line.n_dof, "params_hash": params_hash(m.params)}
         rec.update(_flop_rates(m, rate, dt, machine))
