@@ -123,7 +123,11 @@ def make_kernels(c: dict, lanes: int = 1, block_dim: int = 1) -> KernelSet:
             g = tid // launch.stride
             live = kt.ilane(0)
             for l in ti.static(range(W)):
-                live[l] = a.alive[g * W + l]
+                # written as a comparison, not the plain load ``a.alive[…]`` (the same 0 | 1):
+                # with the load (or ``alive != 0``) LLVM packs the W = 4 and 8 lane state 8
+                # wide and leaves the pantograph block scalar, ≈ 8 % more CPU per step
+                # (docs/benchmarks.md, "Issue 15: the bench side by side (wave 4)")
+                live[l] = ti.select(a.alive[g * W + l] == 1, 1, 0)
             if tid % launch.stride == 0 and ops.any_lane(live) == 1:
                 run_group(a, launch, g, live)
 
