@@ -1,7 +1,7 @@
 """The kernel-array bundle is declared once (``taichi_kernels/arrays.py``) and the compile key
 is a function of (constants, lane width, arch) only (``taichi_engine``), in a bounded cache.
 
-No kernel is compiled here but in :func:`test_one_kernel_serves_every_line` (one scalar kernel:
+No kernel is compiled here but in :func:`test_one_kernel_serves_every_line_of_a_kind` (two scalar kernels:
 building the kernel objects and the argpacks costs no LLVM work).
 """
 from dataclasses import replace
@@ -90,11 +90,13 @@ def test_compile_key_is_constants_lanes_arch(model):
     assert te._stride(cpu, 1) == te.CPU_SPREAD and te._stride(te.Backend("gpu", "f64", "cuda", 1), 1) == 1
 
 
-def test_one_kernel_serves_every_line(unequal_spans):
-    """Lines of another span, length, number of elements per span, supports and joints
-    (uniform, and unequal spans), wire height and Rayleigh factors, another contact stiffness
-    and sample spacing (issue 16, item 2) have one compile key; running them one after the
-    other compiles once: the kernel-set cache misses once and Taichi instantiates the
+def test_one_kernel_serves_every_line_of_a_kind(unequal_spans):
+    """Lines of another span, length, number of elements per span, supports and joints, wire
+    height and Rayleigh factors, another contact stiffness and sample spacing (issue 16, item 2)
+    have one compile key per kind of mesh: one for the uniform lines, one for the lines of
+    unequal spans (a uniform-mesh kernel has no element search: issue 15's cold-compile
+    criterion, docs/benchmarks.md "Issue 15 … (wave 4)"). Running them one after the other
+    compiles once per kind: the kernel-set cache misses twice and Taichi instantiates each
     ``advance`` kernel once (a Taichi-side recompilation would add an instance)."""
     p = Parameters()
     other = replace(p, line=replace(p.line, span=6.5, wire_height=1.5, rayleigh_alpha=0.02, rayleigh_beta=2e-4,
@@ -102,19 +104,39 @@ def test_one_kernel_serves_every_line(unequal_spans):
                     contact=replace(p.contact, stiffness=9e4), friction=replace(p.friction, sample_spacing=0.2))
     specs = [InstanceSpec(speed=30.0), InstanceSpec(speed=20.0)]
     timeline = Timeline(t_end=3.3, window_start=3.1)
-    models = [build_model(specs, elements_per_span=2, timeline=timeline),
-              build_model(specs, other, elements_per_span=3, timeline=Timeline(t_end=3.6, window_start=3.1)),
-              unequal_spans(specs, timeline=timeline, elements_per_span=3)]
-    assert len({m.line.n_dof for m in models}) == 3 and len({m.line.n_supports for m in models}) > 1
+    uniform = [build_model(specs, elements_per_span=2, timeline=timeline),
+               build_model(specs, other, elements_per_span=3, timeline=Timeline(t_end=3.6, window_start=3.1))]
+    unequal = [unequal_spans(specs, timeline=timeline, elements_per_span=3),
+               unequal_spans(specs, timeline=timeline, elements_per_span=2, seed=11)]
+    models = uniform + unequal
+    assert len({m.line.n_dof for m in models}) == 4 and len({m.line.n_supports for m in models}) > 1
     cfg = EngineConfig(dt=2e-4, layout="scalar")
-    keys = {te._frozen(sorted(te._constants(m, cfg).items())) for m in models}
-    assert len(keys) == 1
+    key = lambda m: te._frozen(sorted(te._constants(m, cfg).items()))       # noqa: E731
+    assert len({key(m) for m in uniform}) == 1 and len({key(m) for m in unequal}) == 1
+    assert key(uniform[0]) != key(unequal[0])
     cpu = te.init_backend("cpu", "f64")
     te._compiled.cache_clear()
     for m in models:
         res = simulate(m, "taichi", cfg)
         assert all(r.status == "ok" for r in res)
         print(f"measured: n_dof {m.line.n_dof}, compile_s {res[0].meta['compile_s']:.3f}")
-    assert te._compiled.cache_info().misses == 1 and te._compiled.cache_info().hits >= 2
-    kern = te._kernels(te._constants(models[0], cfg), 1, cpu)
-    assert len(kern.advance._primal.compiled_kernels) == 1
+    assert te._compiled.cache_info().misses == 2 and te._compiled.cache_info().hits >= 2
+    for m in (uniform[0], unequal[0]):
+        kern = te._kernels(te._constants(m, cfg), 1, cpu)
+        assert len(kern.advance._primal.compiled_kernels) == 1
+
+
+def test_a_windowed_run_has_one_kernel_for_all_its_windows():
+    """A sliding window cut at supports off the sample grid is a mesh of unequal elements
+    (``model/window.carve``) even on a uniform line, so a windowed run takes the general
+    kernel for every window: one compile key for the whole line's and the windows' models."""
+    from pantotaichi.model.window import carve
+    p = Parameters()
+    off_grid = replace(p, line=replace(p.line, span=8.1))
+    m = build_model([InstanceSpec()], off_grid, elements_per_span=1, timeline=Timeline(t_end=3.4, window_start=3.2))
+    on, off = carve(m, 0, 4)[0], carve(m, 1, 5)[0]
+    assert m.line.uniform and not off.line.uniform
+    whole, windowed = EngineConfig(dt=2e-4), EngineConfig(dt=2e-4, window=True)
+    assert te._constants(m, whole)["uniform_mesh"] and not te._constants(off, whole)["uniform_mesh"]
+    keys = {te._frozen(sorted(te._constants(x, windowed).items())) for x in (m, on, off)}
+    assert len(keys) == 1

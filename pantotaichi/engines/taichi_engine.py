@@ -112,13 +112,19 @@ def init_backend(backend: str = "cpu", precision: str = "f64") -> Backend:
 def _constants(model, config) -> dict:
     """Compile-time constants of the kernels (shared by the ensemble): what shapes the code
     (precision, pantograph variant and its coordinate and contact counts, whether the contact
-    law is damped, the pantograph's joint geometry) and the divergence bound. The line (its
-    mesh, wire height, Rayleigh factors, sample spacing) and the contact stiffness and
-    damping are runtime values (``layout.Run``, ``arrays.KERNEL_ARRAYS``), so every line
-    of a sweep, a calibration or a Dask worker shares one compiled kernel."""
+    law is damped, the pantograph's joint geometry, whether the mesh is uniform) and the
+    divergence bound. The line (its mesh, wire height, Rayleigh factors, sample spacing) and
+    the contact stiffness and damping are runtime values (``layout.Run``,
+    ``arrays.KERNEL_ARRAYS``), so every line of a sweep, a calibration or a Dask worker shares
+    one compiled kernel — one for its uniform lines and one for its unequal ones
+    (``uniform_mesh``: a uniform-mesh kernel has no element search, ``contact.make_locate``).
+    A sliding-window run (``config.window``) takes the general kernel whatever its line: a
+    window cut at a support off the sample grid is a mesh of unequal elements
+    (``model/window.carve``), so its windows may be of both kinds."""
     c = {"precision": config.precision, "n_coords": model.n_coords, "n_contacts": model.n_contacts,
          "contact_damped": bool(model.params.contact.damping > 0), "variant": model.variant,
-         "divergence_force": float(config.divergence_force)}
+         "divergence_force": float(config.divergence_force),
+         "uniform_mesh": bool(model.line.uniform and not config.window)}
     c.update(model.pantograph.kernel_constants(model.body))   # e.g. the multibody joint geometry
     return c
 

@@ -64,7 +64,7 @@ def make_strip_offset(kt):
     return kt.pantograph.make_offset_piece(kt)
 
 
-def make_locate(kt, ops):
+def make_locate(kt, ops, uniform: bool = False):
     """``locate(a, s)`` → element e (i32 lanes), local coordinate ξ and element length L_e
     [m] (lanes) of the points s [m] (a lane), twin of ``LineMesh.locate`` (SPEC §2.3).
 
@@ -75,7 +75,10 @@ def make_locate(kt, ops):
     that element or the next (a cell is no longer than any element), and one step down and
     two up also absorb a cell index off by one from rounding; then ξ = (s − x_e) / L_e with
     the element's own length (``a.node_x``, ``a.elem_len``). The flag is the same for every
-    lane (a branch, not a select)."""
+    lane (a branch, not a select). ``uniform``: the kernel is for uniform meshes only (the
+    compile-time constant ``uniform_mesh``), so the search is not compiled at all: it is most
+    of the contact code, and at W = 8 it cost ≈ 8 % more compile CPU on lines that never run
+    it (docs/benchmarks.md, "Issue 15: the bench side by side (wave 4)")."""
     lane, gather_line = kt.lane, ops.gather_line
 
     @ti.func
@@ -84,15 +87,16 @@ def make_locate(kt, ops):
         le = lane(a.run[Run.ELEMENT_LENGTH])
         e = ti.min(ti.max(ti.cast(ti.floor(s / le), ti.i32), 0), n_elements - 1)
         xi = s / le - e
-        if a.run[Run.UNIFORM_MESH] < 0.5:
-            h = a.run[Run.CELL_LENGTH]
-            cell = ti.min(ti.max(ti.cast(ti.floor(s / h), ti.i32), 0), a.cell_element.shape[0] - 1)
-            e = gather_line(a.cell_element, cell)
-            e = ti.select((e > 0) & (s < gather_line(a.node_x, e)), e - 1, e)
-            for _up in ti.static(range(2)):
-                e = ti.select((e < n_elements - 1) & (s >= gather_line(a.node_x, e + 1)), e + 1, e)
-            le = gather_line(a.elem_len, e)
-            xi = (s - gather_line(a.node_x, e)) / le
+        if ti.static(not uniform):
+            if a.run[Run.UNIFORM_MESH] < 0.5:
+                h = a.run[Run.CELL_LENGTH]
+                cell = ti.min(ti.max(ti.cast(ti.floor(s / h), ti.i32), 0), a.cell_element.shape[0] - 1)
+                e = gather_line(a.cell_element, cell)
+                e = ti.select((e > 0) & (s < gather_line(a.node_x, e)), e - 1, e)
+                for _up in ti.static(range(2)):
+                    e = ti.select((e < n_elements - 1) & (s >= gather_line(a.node_x, e + 1)), e + 1, e)
+                le = gather_line(a.elem_len, e)
+                xi = (s - gather_line(a.node_x, e)) / le
         return e, xi, le
 
     return locate
@@ -106,7 +110,7 @@ def make_one_contact(c: dict, kt, ops):
     K_j, c_j, sample spacing: ``layout.Run``) from ``a``. Only whether the law is damped
     (c_j > 0) is compiled in."""
     damped, lane = c["contact_damped"], kt.lane
-    interp, wire_dot, locate = make_interp(ops), make_wire_dot(ops), make_locate(kt, ops)
+    interp, wire_dot, locate = make_interp(ops), make_wire_dot(ops), make_locate(kt, ops, c.get("uniform_mesh", False))
 
     @ti.func
     def wire_velocity(a: ti.template(), g, b, n, dn, rate, v_slope, moving):
