@@ -25,7 +25,7 @@ from ..model import dynamics
 from ..model.state import State
 from ..config import BACKEND_ARCHS, LAYOUTS, PRECISIONS, EngineConfig
 from .common import CHANNELS, ChunkEmitter, build_results, step_plan
-from . import hostcopy, lanecache, lanetiers
+from . import lanecache, lanetiers
 from .lanetiers import Tier
 from .divergence import reason
 from .taichi_kernels.arrays import ArraySources, Launch, allocate, support_groups
@@ -322,8 +322,8 @@ def advance_states(model, state, t: float, n_steps: int, config: EngineConfig | 
     with compile_options(tier):
         kern.advance(pack, kern.launch(**launch.values()))
     ti.sync()
-    new = tuple(slots.from_lanes(hostcopy.read(pack[name])) for name in ("qp", "vp", "qc", "vc"))
-    alive, failed = (hostcopy.read(pack[name], slots.first) for name in ("alive", "failed_step"))
+    new = tuple(slots.from_lanes(pack[name].to_numpy()) for name in ("qp", "vp", "qc", "vc"))
+    alive, failed = (pack[name].to_numpy()[slots.first] for name in ("alive", "failed_step"))
     return Advanced(new, alive == 0, failed)
 
 
@@ -337,7 +337,7 @@ def evaluate_states(model, t: float, state, config: EngineConfig | None = None) 
     pack = kern.evaluate_arrays(**allocate("evaluate", ArraySources(model, tuple(state), slots, config.dt), kern.real))
     with compile_options(tier):
         kern.evaluate(t, pack)
-    return tuple(slots.from_lanes(hostcopy.read(pack[name])) for name in ("acc", "force", "load"))
+    return tuple(slots.from_lanes(pack[name].to_numpy()) for name in ("acc", "force", "load"))
 
 
 def simulate_taichi(model, config: EngineConfig | None = None, *, extended: bool = False,
@@ -425,19 +425,18 @@ class _Launches:
             self.launch(steps, done)
             ti.sync()
             done += steps
-            out = hostcopy.read(self.pack["out"], np.s_[first, : steps // plan.rec_every])
-            OutputRow(model.n_contacts).append_rows(out, rec)
+            OutputRow(model.n_contacts).append_rows(self.pack["out"].to_numpy()[first, : steps // plan.rec_every], rec)
             if snaps is not None:
                 m = (done // plan.rec_every) // snap_every + 1 - len(snaps)
-                snaps.extend(np.transpose(hostcopy.read(self.pack["snap"], np.s_[first, :m]), (1, 0, 2)))
-            emitter.emit(rec, snaps, hostcopy.read(self.pack["alive"], first) == 0, snap_times)
+                snaps.extend(np.transpose(self.pack["snap"].to_numpy()[first, :m], (1, 0, 2)))
+            emitter.emit(rec, snaps, self.pack["alive"].to_numpy()[first] == 0, snap_times)
             if progress is not None:
                 progress(done, plan.n_steps)
         wall, cpu = time.perf_counter() - start, time.process_time() - cpu0
         return {"rec": {k: np.stack(v, axis=1) for k, v in rec.items()},
                 "snaps": np.stack(snaps, axis=1) if snaps is not None else None,
-                "diverged": hostcopy.read(self.pack["alive"], first) == 0,
-                "failed_step": hostcopy.read(self.pack["failed_step"], first), "wall_s": wall, "cpu_s": cpu}
+                "diverged": self.pack["alive"].to_numpy()[first] == 0,
+                "failed_step": self.pack["failed_step"].to_numpy()[first], "wall_s": wall, "cpu_s": cpu}
 
 
 def _launch_steps(config, plan, snap_every) -> int:

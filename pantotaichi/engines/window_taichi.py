@@ -12,7 +12,7 @@ import numpy as np
 
 from ..model.window import Segment
 from .common import CHANNELS
-from . import hostcopy, lanecache
+from . import lanecache
 from .taichi_engine import _kernels, _layout, _slots, _stride, _tier_key, compile_options
 from .taichi_kernels.arrays import LANES, REAL, ArraySources, Launch, arrays_of
 from .taichi_kernels.layout import OutputRow
@@ -34,7 +34,7 @@ class TaichiRunner:
         contents by name instead of the declared fill), reusing the last segment's ndarray of
         every array whose shape is the same and writing it only where its contents may differ
         (a window moved on by whole periods of the line's layout has the same matrices; each
-        copy is ``hostcopy.write``: a Taichi launch off the CPU). The output rows and snapshots
+        ``from_numpy`` is a Taichi launch, ≈ 1 ms of Python). The output rows and snapshots
         are written by the kernel before they are read, so they are never refilled."""
         import taichi as ti
         np_real = np.float64 if real == ti.f64 else np.float32
@@ -48,11 +48,11 @@ class TaichiRunner:
             if old is not None and old[0].shape == data.shape:
                 nd = old[1]
                 if a.name not in _KERNEL_OUTPUTS and (old[2] or not np.array_equal(old[0], data)):
-                    hostcopy.write(nd, data)
+                    nd.from_numpy(data)
             else:
                 nd = (ti.Vector.ndarray(data.shape[2], real, shape=data.shape[:2]) if a.kind == LANES else
                       ti.ndarray(dtype=real if a.kind == REAL else ti.i32, shape=data.shape))
-                hostcopy.write(nd, data)
+                nd.from_numpy(data)
             self.held[a.name] = (data, nd, a.name in _KERNEL_WRITES)
             out[a.name] = nd
         return out
@@ -106,14 +106,14 @@ class TaichiRunner:
                 self.meta["compile_s"] = time.perf_counter() - t0
                 lanecache.mark_compiled(_tier_key(consts, self.tier, backend))
             n_rows = (done + steps) // plan.rec_every - done // plan.rec_every
-            row.append_rows(hostcopy.read(pack["out"], np.s_[slots.first, :n_rows]), rec)
+            row.append_rows(pack["out"].to_numpy()[slots.first, :n_rows], rec)
             if snap_every:
                 m = ((done + steps) // plan.rec_every) // snap_every - (done // plan.rec_every) // snap_every
-                snaps.append(hostcopy.read(pack["snap"], np.s_[slots.first, :m]))
+                snaps.append(pack["snap"].to_numpy()[slots.first, :m])
             done += steps
-        new = tuple(slots.from_lanes(hostcopy.read(pack[name])) for name in ("qp", "vp", "qc", "vc"))
+        new = tuple(slots.from_lanes(pack[name].to_numpy()) for name in ("qp", "vp", "qc", "vc"))
         first = slots.first
-        alive_slots, failed_slots = hostcopy.read(pack["alive"]), hostcopy.read(pack["failed_step"])
+        alive_slots, failed_slots = pack["alive"].to_numpy(), pack["failed_step"].to_numpy()
         alive, failed = alive_slots[first] == 1, failed_slots[first].astype(np.int64)
         snap_rows = np.concatenate(snaps, axis=1) if snap_every else None
         return {k: np.stack(v, axis=1) for k, v in rec.items()}, new, alive, failed, snap_rows

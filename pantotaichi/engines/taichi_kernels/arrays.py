@@ -29,7 +29,6 @@ from typing import Callable
 import numpy as np
 
 from ...model import banded
-from .. import hostcopy
 from .layout import LaneSlots, OutputRow, design_matrix, element_cells, run_vector
 
 LANES, REAL, INT = "lanes", "real", "int"
@@ -177,7 +176,7 @@ def allocate(kernel: str, sources: ArraySources, real) -> dict:
             nd = ti.Vector.ndarray(data.shape[2], real, shape=data.shape[:2])
         else:
             nd = ti.ndarray(dtype=real if a.kind == REAL else ti.i32, shape=data.shape)
-        hostcopy.write(nd, data.astype(np.int32 if a.kind == INT else np_real))
+        nd.from_numpy(data.astype(np.int32 if a.kind == INT else np_real))
         out[a.name] = nd
     return out
 
