@@ -1,4 +1,5 @@
-"""pantotaichi's bounded on-disk stores: the folder, and one store of bytes by key.
+"""pantotaichi's bounded caches: the on-disk folder, a store of bytes by key, and the bounded
+memory in front of a store.
 
 Two stores use it: the stability check's spectral radii (``engines/stability.py``) and the
 banded factors and static solves of a run's setup (``model/banded.py``). Each is a folder of
@@ -13,6 +14,7 @@ import contextlib
 import hashlib
 import os
 import shutil
+from collections import OrderedDict
 from pathlib import Path
 from typing import Callable
 
@@ -104,3 +106,33 @@ def _prune_siblings(folder: Path) -> None:
     for e in siblings[: len(siblings) - SIBLINGS]:
         if e.path != str(folder):
             shutil.rmtree(e.path, ignore_errors=True)
+
+
+class BoundedCache:
+    """Least-recently-used memory of at most ``maxsize`` results, in front of an optional
+    ``store`` with ``get(key)`` (None: not there) and ``put(key, value)`` (a :class:`DiskStore`
+    that encodes its values)."""
+
+    def __init__(self, maxsize: int, store=None):
+        self.maxsize, self._data, self.store = int(maxsize), OrderedDict(), store
+
+    def get(self, key, compute):
+        """The value of ``key``: from memory, else from the store, else ``compute()`` (kept in both)."""
+        if key in self._data:
+            self._data.move_to_end(key)
+            return self._data[key]
+        value = self.store.get(key) if self.store is not None else None
+        if value is None:
+            value = compute()
+            if self.store is not None:
+                self.store.put(key, value)
+        self._data[key] = value
+        if len(self._data) > self.maxsize:
+            self._data.popitem(last=False)
+        return value
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def clear(self) -> None:
+        self._data.clear()

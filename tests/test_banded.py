@@ -66,11 +66,10 @@ def test_the_store_is_bounded(store, line, monkeypatch):
         banded.cholesky(line.stiffness_band(f))
     assert len(list(store.glob("banded-*/*"))) == 3
     banded.clear_memory()
-    for f in range(200):
-        banded._MEMORY[f] = np.zeros(1)
-        if len(banded._MEMORY) > banded.MEMORY_SIZE:
-            banded._MEMORY.popitem(last=False)
-    assert len(banded._MEMORY) == banded.MEMORY_SIZE
+    monkeypatch.setattr(banded._CACHE, "maxsize", 4)
+    for f in np.linspace(1.0, 2.0, 9):
+        banded.cholesky(line.stiffness_band(f))
+    assert len(banded._CACHE) == 4
 
 
 def test_old_store_folders_are_pruned(tmp_path, monkeypatch):

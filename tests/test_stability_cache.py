@@ -5,6 +5,7 @@ from dataclasses import replace
 
 import pytest
 
+from pantotaichi import diskcache
 from pantotaichi.engines import stability
 from pantotaichi.model import InstanceSpec, Timeline, build_model
 from pantotaichi.params import Parameters
@@ -13,7 +14,7 @@ SHORT = Timeline(t_end=3.2, window_start=3.1)
 
 
 def test_bounded_cache_keeps_the_most_recent_entries():
-    cache = stability._BoundedCache(maxsize=3)
+    cache = diskcache.BoundedCache(maxsize=3)
     calls = []
 
     def value(k):

@@ -20,12 +20,11 @@ from __future__ import annotations
 
 import functools
 import hashlib
-from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
 
-from ..diskcache import CACHE_DIR_ENV, DiskStore, cache_folder  # noqa: F401 (CACHE_DIR_ENV, cache_folder: this module's API)
+from ..diskcache import CACHE_DIR_ENV, BoundedCache, DiskStore, cache_folder  # noqa: F401 (CACHE_DIR_ENV, cache_folder: this module's API)
 from ..model.state import State
 from ..params import KMH
 from ..params.files import params_hash
@@ -67,39 +66,10 @@ class _DiskStore(DiskStore):
         self.put_bytes(key, (float(value).hex() + "\n").encode())
 
 
-class _BoundedCache:
-    """Least-recently-used memory of at most ``maxsize`` results (the spectral radii and
-    limits below: a few floats each, ~2 s of bisection or ~0.05–1.2 s of eigenvalues apiece,
-    by line length), in front of an optional on-disk ``store``."""
-
-    def __init__(self, maxsize: int, store: _DiskStore | None = None):
-        self.maxsize, self._data, self.store = int(maxsize), OrderedDict(), store
-
-    def get(self, key, compute):
-        """The value of ``key``: from memory, else from the store, else ``compute()`` (kept in both)."""
-        if key in self._data:
-            self._data.move_to_end(key)
-            return self._data[key]
-        value = self.store.get(key) if self.store is not None else None
-        if value is None:
-            value = compute()
-            if self.store is not None:
-                self.store.put(key, value)
-        self._data[key] = value
-        if len(self._data) > self.maxsize:
-            self._data.popitem(last=False)
-        return value
-
-    def __len__(self) -> int:
-        return len(self._data)
-
-    def clear(self) -> None:
-        self._data.clear()
-
-
 CACHE_SIZE = 1024
-"""Results remembered per process (a sweep's chunks re-check the same extreme instances)."""
-_CACHE = _BoundedCache(CACHE_SIZE, _DiskStore(DISK_CACHE_SIZE))
+"""Results remembered per process (a sweep's chunks re-check the same extreme instances; a few
+floats each, ~2 s of bisection or ~0.05–1.2 s of eigenvalues apiece, by line length)."""
+_CACHE = BoundedCache(CACHE_SIZE, _DiskStore(DISK_CACHE_SIZE))
 
 
 def amplification_matrix(model, dt: float, instance: int = 0, eps: float = 1e-7) -> np.ndarray:

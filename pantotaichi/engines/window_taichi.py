@@ -13,7 +13,7 @@ import numpy as np
 from ..model.window import Segment
 from .common import CHANNELS
 from . import lanecache
-from .taichi_engine import _kernels, _layout, _slots, _stride, _tier_key, compile_options
+from .taichi_engine import _Launches, _kernels, _launch_steps, _layout, _slots, _stride, _tier_key, compile_options
 from .taichi_kernels.arrays import LANES, REAL, ArraySources, Launch, arrays_of
 from .taichi_kernels.layout import OutputRow
 
@@ -80,27 +80,23 @@ class TaichiRunner:
         backend, consts, kern = self._kernels(model)
         slots = _slots(model, self.lanes)
         snap_every = max(int(self.config.snapshot_every), 0)
-        unit = plan.rec_every * max(snap_every, 1)
-        per_launch = max(unit, (max(self.config.steps_per_launch, 1) // unit) * unit)
+        per_launch = _launch_steps(self.config, plan, snap_every)
         n_rec = per_launch // plan.rec_every
         sources = ArraySources(model, tuple(state), slots, plan.dt, n_rec, n_rec // snap_every + 1 if snap_every else 1)
         given = {"alive": alive[slots.slots].astype(np.int32), "failed_step": failed[slots.slots].astype(np.int32)}
         pack = kern.advance_arrays(**self._arrays(sources, kern.real, given))
         base = Launch(n_steps=0, step0=0, t_start=plan.t_start, dt=plan.dt, stride=_stride(backend, slots.n_groups),
                       record=True, rec_every=plan.rec_every, snapshot=snap_every > 0, snap_every=max(snap_every, 1))
-        struct = kern.launch(**base.values())
+        launches = _Launches(model, plan, kern, pack, slots, base, per_launch)
         row = OutputRow(model.n_contacts)
         rec = {k: [] for k in CHANNELS}
         snaps = []
         done, end = seg.step0, seg.step0 + seg.n_steps
         while done < end:
             steps = min(per_launch, end - done)
-            struct.n_steps, struct.step0, struct.sample0 = steps, done, done // plan.rec_every + 1
-            if snap_every:
-                struct.snap0 = (done // plan.rec_every) // snap_every + 1
             t0 = time.perf_counter()
             with compile_options(self.tier):     # the first launch compiles (or loads) with the tier's option
-                kern.advance(pack, struct)
+                launches.launch(steps, done)
             ti.sync()
             if "compile_s" not in self.meta:
                 self.meta["compile_s"] = time.perf_counter() - t0

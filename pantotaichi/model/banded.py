@@ -19,11 +19,10 @@ import functools
 import hashlib
 import io
 import platform
-from collections import OrderedDict
 
 import numpy as np
 
-from ..diskcache import DiskStore
+from ..diskcache import BoundedCache, DiskStore
 
 MEMORY_SIZE = 64
 """Results kept per process."""
@@ -44,8 +43,25 @@ def _machine() -> str:
     return f"scipy {scipy.__version__}, numpy {np.__version__}, {cpu}"
 
 
-_STORE = DiskStore(lambda: "banded-" + hashlib.sha256(_machine().encode()).hexdigest()[:16], DISK_SIZE)
-_MEMORY: OrderedDict = OrderedDict()
+class _ArrayStore(DiskStore):
+    """Arrays by key (``.npy`` bytes, exact) in ``cache_folder()/banded-<machine digest>/``; a
+    file that does not read back as an array counts as absent."""
+
+    def get(self, key) -> np.ndarray | None:
+        data = self.get_bytes(key)
+        try:
+            return None if data is None else np.load(io.BytesIO(data), allow_pickle=False)
+        except (OSError, ValueError):
+            return None
+
+    def put(self, key, value: np.ndarray) -> None:
+        buf = io.BytesIO()
+        np.save(buf, value, allow_pickle=False)
+        self.put_bytes(key, buf.getvalue())
+
+
+_STORE = _ArrayStore(lambda: "banded-" + hashlib.sha256(_machine().encode()).hexdigest()[:16], DISK_SIZE)
+_CACHE = BoundedCache(MEMORY_SIZE, _STORE)
 
 
 def _key(op: str, *arrays) -> str:
@@ -59,25 +75,7 @@ def _key(op: str, *arrays) -> str:
 
 def _remembered(key: str, compute) -> np.ndarray:
     """A copy of the result of ``key``: from memory, else from disk, else ``compute()``."""
-    if key in _MEMORY:
-        _MEMORY.move_to_end(key)
-        return _MEMORY[key].copy()
-    value = None
-    data = _STORE.get_bytes(key)
-    if data is not None:
-        try:
-            value = np.load(io.BytesIO(data), allow_pickle=False)
-        except (OSError, ValueError):
-            value = None
-    if value is None:
-        value = np.asarray(compute())
-        buf = io.BytesIO()
-        np.save(buf, value, allow_pickle=False)
-        _STORE.put_bytes(key, buf.getvalue())
-    _MEMORY[key] = value
-    if len(_MEMORY) > MEMORY_SIZE:
-        _MEMORY.popitem(last=False)
-    return value.copy()
+    return _CACHE.get(key, lambda: np.asarray(compute())).copy()
 
 
 def cholesky(band: np.ndarray) -> np.ndarray:
@@ -102,4 +100,4 @@ def solve_each(factor: np.ndarray, rhs: np.ndarray) -> np.ndarray:
 
 def clear_memory() -> None:
     """Forget the results kept in this process (the disk store stays)."""
-    _MEMORY.clear()
+    _CACHE.clear()
