@@ -50,3 +50,25 @@ def test_install_patches_taichis_source_readers():
     assert taichi_debuginfo.install()
     assert kernel_impl.getsourcelines(_probe) == inspect.getsourcelines(_probe)
     assert kernel_impl.getsourcefile(_probe) == inspect.getsourcefile(_probe)
+
+
+def _decorate(check, level):
+    return check(level)        # frames: check (0), _decorate (1), its caller (2), ...
+
+
+def test_the_class_test_answers_as_taichis():
+    """``_inside_class`` (read through linecache) gives Taichi's answer (read through
+    ``inspect.getframeinfo``) for a decoration inside a class body and outside one, at
+    every depth, and False past the top of the stack."""
+    assert taichi_debuginfo.install()
+    original = taichi_debuginfo._taichis["_inside_class"]
+    ours = taichi_debuginfo._inside_class
+
+    class Probe:
+        answers = [(_decorate(original, k), _decorate(ours, k)) for k in (1, 2, 3, 4)]
+
+    outside = [(_decorate(original, k), _decorate(ours, k)) for k in (1, 2, 3, 4, 10_000)]
+    assert all(a == b for a, b in Probe.answers + outside)
+    # check, _decorate, the list comprehension, the class body, then this function executing
+    # its ``class Probe:`` line (depth 4)
+    assert Probe.answers[3] == (True, True) and outside[-1] == (False, False)

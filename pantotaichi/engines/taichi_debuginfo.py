@@ -19,10 +19,18 @@ source anew at every call site it inlines (``inspect.getsourcelines``, which sca
 module to find the file and tokenizes the file to find the block), ~130 times for ``advance``;
 the source of one code object does not change within a process, so it is read once (the same
 lines, so the same AST and IR).
+
+And it asks whether a ``ti.func`` or ``ti.kernel`` is defined inside a class the cheap way
+(:func:`_inside_class`): Taichi's own test reads the line of the frame that defines it with
+``inspect.getframeinfo``, which resolves the frame's module by scanning every loaded module
+(``inspect.getmodule``): ≈ 0.6 ms a decoration, 68 of them (≈ 0.04 s) in a warm ``run``'s
+kernel build. The line is the same one from ``linecache``, so the answer is the same.
 """
 from __future__ import annotations
 
+import linecache
 import os
+import sys
 
 POSITIONS_ENV = "PANTOTAICHI_TAICHI_POSITIONS"
 """Environment variable: ``full`` keeps Taichi's own source positions (with the ``^`` marker)."""
@@ -30,6 +38,7 @@ PATCHED_VERSIONS = ((1, 7),)
 """Taichi versions whose ``get_pos_info`` this module knows (major, minor)."""
 
 _installed = False
+_taichis = {}      # Taichi's own functions that install() replaced, by name (for the tests)
 
 
 def _short_pos_info(self, node) -> str:
@@ -63,6 +72,20 @@ def _by_code(read):
     return cached
 
 
+def _inside_class(level_of_class_stackframe):
+    """Taichi 1.7's ``kernel_impl._inside_class``: whether the frame ``level_of_class_stackframe``
+    above this call is executing a ``class`` statement (or an ``@data_oriented`` line), read
+    from the frame's current line through ``linecache`` (the line ``inspect.getframeinfo``
+    gives, without its module search); False where there is no such frame or line."""
+    from taichi.lang import kernel_impl
+    try:
+        frame = sys._getframe(level_of_class_stackframe)
+    except ValueError:
+        return False
+    line = linecache.getline(frame.f_code.co_filename, frame.f_lineno, frame.f_globals).strip()
+    return any(p.match(line) for p in kernel_impl._KERNEL_CLASS_STACKFRAME_STMT_RES)
+
+
 def install() -> bool:
     """Use the short positions in this process (once; before the first kernel is built).
     Returns whether they are in use (False for another Taichi version or with
@@ -81,5 +104,8 @@ def install() -> bool:
     from taichi.lang import kernel_impl
     kernel_impl.getsourcefile = _by_code(kernel_impl.getsourcefile)
     kernel_impl.getsourcelines = _by_code(kernel_impl.getsourcelines)
+    if hasattr(kernel_impl, "_inside_class") and hasattr(kernel_impl, "_KERNEL_CLASS_STACKFRAME_STMT_RES"):
+        _taichis["_inside_class"] = kernel_impl._inside_class
+        kernel_impl._inside_class = _inside_class
     _installed = True
     return True
