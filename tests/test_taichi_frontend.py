@@ -72,3 +72,39 @@ def test_the_class_test_answers_as_taichis():
     # check, _decorate, the list comprehension, the class body, then this function executing
     # its ``class Probe:`` line (depth 4)
     assert Probe.answers[3] == (True, True) and outside[-1] == (False, False)
+
+
+def test_installed_before_taichi_the_class_test_serves_taichis_own_import(tmp_path):
+    """``install()`` in a fresh interpreter, before Taichi is imported: the one-shot hook puts
+    the class test in place while ``import taichi`` decorates Taichi's own functions, then
+    leaves ``sys.meta_path``; Taichi still works (a kernel runs)."""
+    import subprocess
+    import sys
+    code = """
+import sys
+from pantotaichi.engines import taichi_debuginfo as d
+calls = []
+inner = d._inside_class
+d._inside_class = lambda level_of_class_stackframe: calls.append(1) or inner(level_of_class_stackframe + 1)
+assert "taichi" not in sys.modules
+assert d.install()
+from taichi.lang import kernel_impl
+import taichi as ti
+assert kernel_impl._inside_class is d._inside_class
+assert d._taichis["_inside_class"].__module__ == "taichi.lang.kernel_impl"
+assert not any(isinstance(f, d._ClassTestHook) for f in sys.meta_path)
+during_import = len(calls)
+ti.init(arch=ti.cpu, offline_cache=False, log_level=ti.WARN)
+
+@ti.kernel
+def twice(x: ti.f64) -> ti.f64:
+    return 2 * x
+
+assert twice(1.5) == 3.0 and len(calls) > during_import
+print(during_import)
+"""
+    script = tmp_path / "probe.py"             # a file: Taichi reads a kernel's source
+    script.write_text(code)
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert int(out.stdout.split()[-1]) > 0        # Taichi's own decorations went through it

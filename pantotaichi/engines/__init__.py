@@ -60,10 +60,10 @@ def simulate(model, engine: str = "taichi", config=None, *, extended: bool = Fal
     elif plan.dt != config.dt:
         raise ValueError(f"internal: a step plan of dt = {plan.dt:g} s for settings of dt = {config.dt} s")
     if config.window:            # a sliding window of spans (engines/window.py); checks its own dt
-        from .window import simulate_windowed
         if engine == "taichi":
             from .taichi_debuginfo import install
             install()
+        from .window import simulate_windowed
         return simulate_windowed(model, engine, config, extended=extended, progress=progress, on_chunk=on_chunk,
                                  plan=plan)
     if config.check_stability:
@@ -73,6 +73,6 @@ def simulate(model, engine: str = "taichi", config=None, *, extended: bool = Fal
         from .numpy_engine import simulate_numpy
         return simulate_numpy(model, config, extended=extended, progress=progress, on_chunk=on_chunk, plan=plan)
     from .taichi_debuginfo import install
+    install()        # before Taichi is imported: short source positions, a cheap class test (docs/benchmarks.md)
     from .taichi_engine import simulate_taichi
-    install()        # short source positions: the warm kernel build takes ~0.6 s less (docs/benchmarks.md)
     return simulate_taichi(model, config, extended=extended, progress=progress, on_chunk=on_chunk, plan=plan)

@@ -23,11 +23,17 @@ lines, so the same AST and IR).
 And it asks whether a ``ti.func`` or ``ti.kernel`` is defined inside a class the cheap way
 (:func:`_inside_class`): Taichi's own test reads the line of the frame that defines it with
 ``inspect.getframeinfo``, which resolves the frame's module by scanning every loaded module
-(``inspect.getmodule``): ≈ 0.6 ms a decoration, 68 of them (≈ 0.04 s) in a warm ``run``'s
-kernel build. The line is the same one from ``linecache``, so the answer is the same.
+(``inspect.getmodule``): 0.6–1.2 ms a decoration. A warm ``run`` has 93 of them inside
+``import taichi`` (Taichi's own functions: 0.09–0.12 s) and 68 in its kernel build (0.04 s).
+The line is the same one from ``linecache``, so the answer is the same. When :func:`install`
+runs before Taichi is imported, a one-shot import hook (:class:`_ClassTestHook`) puts it in
+place right after ``taichi.lang.kernel_impl`` is executed, before Taichi's own modules
+decorate their functions.
 """
 from __future__ import annotations
 
+import importlib.abc
+import importlib.machinery
 import linecache
 import os
 import sys
@@ -72,18 +78,68 @@ def _by_code(read):
     return cached
 
 
+_KERNEL_IMPL = "taichi.lang.kernel_impl"
+_class_lines = ()      # Taichi's patterns of a class statement line (kernel_impl), once patched
+
+
 def _inside_class(level_of_class_stackframe):
     """Taichi 1.7's ``kernel_impl._inside_class``: whether the frame ``level_of_class_stackframe``
     above this call is executing a ``class`` statement (or an ``@data_oriented`` line), read
     from the frame's current line through ``linecache`` (the line ``inspect.getframeinfo``
     gives, without its module search); False where there is no such frame or line."""
-    from taichi.lang import kernel_impl
     try:
         frame = sys._getframe(level_of_class_stackframe)
     except ValueError:
         return False
     line = linecache.getline(frame.f_code.co_filename, frame.f_lineno, frame.f_globals).strip()
-    return any(p.match(line) for p in kernel_impl._KERNEL_CLASS_STACKFRAME_STMT_RES)
+    return any(p.match(line) for p in _class_lines)
+
+
+def _patch_class_test(kernel_impl) -> bool:
+    """Put :func:`_inside_class` in Taichi's ``kernel_impl`` (once; a Taichi of
+    :data:`PATCHED_VERSIONS` with the names it replaces); returns whether it is in place."""
+    global _class_lines
+    if "_inside_class" in _taichis:
+        return True
+    core = getattr(kernel_impl, "_ti_core", None)
+    try:
+        version = (core.get_version_major(), core.get_version_minor())
+    except AttributeError:
+        return False
+    original = getattr(kernel_impl, "_inside_class", None)
+    lines = getattr(kernel_impl, "_KERNEL_CLASS_STACKFRAME_STMT_RES", None)
+    if version not in PATCHED_VERSIONS or original is None or lines is None:
+        return False
+    _class_lines = tuple(lines)
+    _taichis["_inside_class"] = original
+    kernel_impl._inside_class = _inside_class
+    return True
+
+
+class _ClassTestHook(importlib.abc.MetaPathFinder):
+    """One-shot import hook: finds ``taichi.lang.kernel_impl`` as Python would and patches its
+    class test (:func:`_patch_class_test`) as soon as its module body has run; removes itself
+    at that first lookup, whatever it finds."""
+
+    def find_spec(self, name, path, target=None):
+        if name != _KERNEL_IMPL:
+            return None
+        _remove_hook()
+        spec = importlib.machinery.PathFinder.find_spec(name, path, target)
+        loader = getattr(spec, "loader", None)
+        if loader is None or not hasattr(loader, "exec_module"):
+            return spec
+        run = loader.exec_module
+
+        def exec_module(module):
+            run(module)
+            _patch_class_test(module)
+        loader.exec_module = exec_module
+        return spec
+
+
+def _remove_hook() -> None:
+    sys.meta_path[:] = [f for f in sys.meta_path if not isinstance(f, _ClassTestHook)]
 
 
 def install() -> bool:
@@ -95,7 +151,12 @@ def install() -> bool:
         return True
     if os.environ.get(POSITIONS_ENV, "").strip().lower() == "full":
         return False
-    import taichi as ti
+    if _KERNEL_IMPL not in sys.modules:
+        sys.meta_path.insert(0, _ClassTestHook())
+    try:
+        import taichi as ti
+    finally:
+        _remove_hook()
     from taichi.lang.ast import ast_transformer_utils as utils
     context = getattr(utils, "ASTTransformerContext", None)
     if tuple(ti.__version__[:2]) not in PATCHED_VERSIONS or not hasattr(context, "get_pos_info"):
@@ -104,8 +165,6 @@ def install() -> bool:
     from taichi.lang import kernel_impl
     kernel_impl.getsourcefile = _by_code(kernel_impl.getsourcefile)
     kernel_impl.getsourcelines = _by_code(kernel_impl.getsourcelines)
-    if hasattr(kernel_impl, "_inside_class") and hasattr(kernel_impl, "_KERNEL_CLASS_STACKFRAME_STMT_RES"):
-        _taichis["_inside_class"] = kernel_impl._inside_class
-        kernel_impl._inside_class = _inside_class
+    _patch_class_test(kernel_impl)         # done at import already where install() came first
     _installed = True
     return True
