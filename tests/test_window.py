@@ -343,7 +343,8 @@ def test_live_chunks_come_segment_by_segment(engine):
     m = build_model([InstanceSpec(scenario="adverse"), InstanceSpec(friction_seed=5)], elements_per_span=1,
                     timeline=SHORT)
     chunks = []
-    res = simulate(m, engine, windowed(2, 3), on_chunk=chunks.append)
+    cfg = windowed(2, 3, config=replace(CFG, dt=5e-4))       # a coarse step: the segments are what is tested
+    res = simulate(m, engine, cfg, on_chunk=chunks.append)
     assert len(chunks) == res[0].meta["window"]["segments"] > 2
     assert np.array_equal(np.concatenate([c["t"] for c in chunks]), res[0].t)
     for key in ("strip_force", "pitch", "contact_position"):
@@ -352,7 +353,7 @@ def test_live_chunks_come_segment_by_segment(engine):
     assert all("deflection" not in c and not c["diverged"].any() for c in chunks)
     two = build_model([InstanceSpec(speed=100 * KMH), InstanceSpec()], elements_per_span=1, timeline=SHORT)
     chunks = []
-    simulate(two, engine, windowed(2, 3), on_chunk=chunks.append)
+    simulate(two, engine, cfg, on_chunk=chunks.append)
     assert len(chunks) == 1
 
 
@@ -362,7 +363,7 @@ def test_snapshots_hold_the_windows_nodes(engine):
     times, finite exactly on the nodes of the window of their time (NaN elsewhere), and from a
     window as long as the line bit for bit the whole run's."""
     m = build_model([InstanceSpec(scenario="adverse")], long_lead(6), elements_per_span=1, timeline=SHORT)
-    cfg = replace(CFG, snapshot_every=7)
+    cfg = replace(CFG, snapshot_every=7, dt=5e-4)             # a coarse step keeps the numpy runs short
     whole = simulate(m, engine, cfg)[0]
     long = simulate(m, engine, windowed(99, 99, config=cfg))[0]
     assert long.meta["window"]["segments"] == 1
