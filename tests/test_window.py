@@ -377,9 +377,10 @@ def test_snapshots_hold_the_windows_nodes(engine):
     for row in later:                                     # one contiguous run of nodes: a window
         idx = np.flatnonzero(row)
         assert np.array_equal(idx, np.arange(idx[0], idx[-1] + 1))
-    # each window node is the whole line's node: measured 9 µm apart here (the cuts' reflections
-    # on a 2 + 3 window; the wire moves 29 µm about its sag), while one node off would be
-    # 3.4 mm off (the static sag between neighbouring supports) in every snapshot
+    # each window node is the whole line's node: measured 9.0 µm apart here at dt 0.1 ms and at
+    # 0.5 ms (the cuts' reflections on a 2 + 3 window; at 0.1 ms the wire moved 29 µm about its
+    # sag), while one node off would be 3.4 mm off (the static sag between neighbouring
+    # supports) in every snapshot
     near = np.abs(w.deflection[held] - whole.deflection[held])
     assert np.max(near) < 1e-4
 
