@@ -41,7 +41,8 @@ import sys
 POSITIONS_ENV = "PANTOTAICHI_TAICHI_POSITIONS"
 """Environment variable: ``full`` keeps Taichi's own source positions (with the ``^`` marker)."""
 PATCHED_VERSIONS = ((1, 7),)
-"""Taichi versions whose ``get_pos_info`` this module knows (major, minor)."""
+"""Taichi versions whose ``get_pos_info``, source readers and class test this module knows
+(major, minor)."""
 
 _installed = False
 _taichis = {}      # Taichi's own functions that install() replaced, by name (for the tests)
@@ -143,9 +144,10 @@ def _remove_hook() -> None:
 
 
 def install() -> bool:
-    """Use the short positions in this process (once; before the first kernel is built).
-    Returns whether they are in use (False for another Taichi version or with
-    ``PANTOTAICHI_TAICHI_POSITIONS=full``)."""
+    """Use the short positions, the remembered sources and the cheap class test in this process
+    (once; before the first kernel is built, and best before Taichi is imported, so that the
+    class test also serves Taichi's own import). Returns whether they are in use (False for
+    another Taichi version or with ``PANTOTAICHI_TAICHI_POSITIONS=full``)."""
     global _installed
     if _installed:
         return True
